@@ -1,11 +1,12 @@
 """Paris-law life: closed forms, an independent integrator, properties, bad inputs.
 
-Second implementation: ``py-fatigue`` (PyPI) installs, but its crack-growth routine only
-supports two built-in geometries (an infinite surface with Y = 1 and a hollow cylinder),
-dispatched by fixed ids inside numba-compiled code, so it cannot take a Newman-Raju geometry
-factor. The independent check is therefore written here: a cycle-by-cycle explicit sum and a
-classical fixed-step Runge-Kutta (RK4) integration of da/dN in N, neither of which shares
-code with the Gauss-Legendre quadrature of :func:`paris_cycles`.
+Independent implementations: ``damocles`` (PyPI, test-only dependency), a probabilistic
+damage-tolerance package with its own Newman-Raju equations (NASA TM-85793) and its own
+Paris-law life integration (trapezoid on a log grid), on a Newman-Raju case; and two written
+here, a cycle-by-cycle explicit sum and a classical fixed-step Runge-Kutta (RK4) integration
+of da/dN in N, neither of which shares code with the Gauss-Legendre quadrature of
+:func:`paris_cycles`. (``py-fatigue`` installs too, but its crack-growth routine only supports
+two built-in geometries inside numba code, so it cannot take a Newman-Raju geometry factor.)
 """
 
 import math
@@ -107,6 +108,33 @@ def test_independent_integrations_on_newman_raju_case():
     # 1 % is the acceptance of the issue; both agree to ~1e-4 (cycle-by-cycle) and ~1e-7 (RK4)
     assert _cycle_by_cycle(dk, a_i, a_f, C, m) == pytest.approx(n, rel=0.01)
     assert _rk4(dk, a_i, a_f, C, m) == pytest.approx(n, rel=0.01)
+
+
+def test_against_damocles_on_newman_raju_surface_crack():
+    """Cycles from a0 to the K_IC critical size: dipperdyn vs damocles, both Newman-Raju."""
+    damocles_fracture = pytest.importorskip("damocles.fracture")
+    damocles_nr = pytest.importorskip("damocles.newman_raju")
+    from dipperdyn.fracture import newman_raju
+
+    t, b, aspect = 0.0762, 0.5, 0.5  # crack I's plate: 76.2 mm, a = c/2
+    d_sigma, C, m, k_ic = 150.0, 5.89e-12, 3.27, 60.0  # [MPa], [m/cycle], [-], [MPa·sqrt(m)]
+    a0 = 0.005
+    geom = damocles_nr.NewmanRajuSurfaceCrack(thickness=t, width=b, aspect=aspect, tip="depth")
+    res = damocles_fracture.grow(a0, d_sigma, geom, damocles_fracture.ParisLaw(C, m), k_ic,
+                                 n_grid=4000)
+    a_c = float(res.a_critical[0])
+    n_damocles = float(res.cycles_to_failure[0])
+
+    def delta_k(a):  # deepest point, remote tension only [MPa·sqrt(m)]
+        return newman_raju(a, a / aspect, t, b, np.pi / 2, sigma_t=d_sigma * 1e6) / 1e6
+
+    # the critical sizes agree (both solve K_max = K_IC on the same equations)
+    assert float(delta_k(a_c)) == pytest.approx(k_ic, rel=1e-6)
+    assert 0.02 < a_c < 0.8 * t  # inside the validity range, so the cap did not act
+    n = paris_cycles(delta_k, a0, a_c, C, m)
+    # 1 % is the issue's acceptance; measured 1.2e-7 (damocles' trapezoid on 4000 log points)
+    assert n == pytest.approx(n_damocles, rel=0.01)
+    assert n == pytest.approx(n_damocles, rel=1e-4)
 
 
 def test_days_and_critical_sizes():
