@@ -91,3 +91,21 @@ def test_linearize():
     st, sb = linearize(np.array([1.0, 2.0]), np.array([1.0, -2.0]))
     np.testing.assert_allclose(st, [1.0, 0.0])
     np.testing.assert_allclose(sb, [0.0, 2.0])
+
+
+def test_tension_equals_damocles_independent_implementation():
+    """Remote tension K_I against damocles' own Newman-Raju code (NASA TM-85793), seeded sample."""
+    damocles_nr = pytest.importorskip("damocles.newman_raju")
+    rng = np.random.default_rng(0)
+    n = 500
+    aspect = rng.uniform(0.2, 2.0, n)  # a/c over the whole fitted range, both branches
+    t = 0.05
+    a = rng.uniform(0.05, 0.8, n) * t
+    c = a / aspect
+    b = c / rng.uniform(0.05, 0.45, n)  # c/b < 0.5
+    phi = rng.uniform(0.0, np.pi / 2, n)
+    ref = (damocles_nr.surface_crack_f(a, c, t, b, phi) * 100e6
+           * np.sqrt(np.pi * a / damocles_nr.shape_factor_q(aspect)))
+    k = np.array([newman_raju(*args, sigma_t=100e6) for args in zip(a, c, [t] * n, b, phi)])
+    # same published equations, independent code: agreement to round-off (measured 7e-16)
+    np.testing.assert_allclose(k, ref, rtol=1e-12)
