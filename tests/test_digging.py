@@ -224,6 +224,19 @@ def test_full_rectangle_and_centroids():
         np.testing.assert_allclose(D.polygon_centroid(P), [sp.centroid.x, sp.centroid.y], rtol=1e-10, atol=1e-12)
 
 
+def test_rectangle_moments_equal_green_theorem():
+    """The closed-form rectangle moments used on the dig equal polygon_moments of fill_polygon."""
+    rng = np.random.default_rng(7)
+    Lh, Hh = 3.0, 2.05
+    area = rng.uniform(0.0, 2.0 * Lh * Hh, 200)  # empty to heaped
+    front, top = D.fill_rectangle(area, Lh, Hh)
+    closed = D.rectangle_moments(-Lh, front, 0.0, top)
+    green = D.polygon_moments(D.fill_polygon(area, Lh, Hh))
+    for k in green:
+        # two exact formulas; Green's theorem loses a few digits to cancellation (scale: Lh^3 Hh)
+        np.testing.assert_allclose(closed[k], green[k], rtol=1e-12, atol=1e-12 * Lh**3 * Hh)
+
+
 def test_payload_point_and_full_dipper_mass(dig):
     p, tr, j = dig
     L = _loads(dig)

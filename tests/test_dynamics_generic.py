@@ -106,12 +106,13 @@ def test_batched_placements_equal_pinocchio(robot):
     data = model.createData()
     rng = np.random.default_rng(9)
     q, _, _ = _random_states(model, 20, rng)
-    H = _batched(model).placements_world(q)
+    R, o = _batched(model).placements_world(q)
     for k in range(20):
         pin.forwardKinematics(model, data, q[k])
         for j in range(model.njoints):
             # Rodrigues vs Pinocchio's joint exponential: float64 round-off.
-            np.testing.assert_allclose(H[k, j], data.oMi[j].homogeneous, atol=1e-12)
+            np.testing.assert_allclose(R[j, :, :, k], data.oMi[j].rotation, atol=1e-12)
+            np.testing.assert_allclose(o[j, :, k], data.oMi[j].translation, atol=1e-12)
 
 
 def test_joint_force_world_balances_loads_on_last_body():

@@ -236,7 +236,7 @@ def _frontier(x: NDArray[np.float64]) -> NDArray[np.bool_]:
     return x >= xmax - 1e-9 * (1.0 + np.abs(xmax))
 
 
-def depth_of_cut(traj: trajectory.Trajectory) -> NDArray[np.float64]:
+def depth_of_cut(traj: trajectory.Trajectory, tangent: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """Depth of cut d [m]: thickness of the slice being cut, normal to the trajectory at the tip.
 
     The dissertation's (5.3) ``d = O4(y) - O4(x)`` is garbled (it subtracts a length along x from
@@ -252,9 +252,11 @@ def depth_of_cut(traj: trajectory.Trajectory) -> NDArray[np.float64]:
     first exit of the ray is found in closed form: for each segment, the ray parameter
     ``s = -g0 / g'`` where ``g`` (height of the ray point above the surface line) crosses zero
     upwards, kept when it lies on the segment; the smallest positive one wins.
+
+    ``tangent`` (n, 2) is the unit tangent of the motion if already computed (else derived).
     """
     bench = traj.bench
-    tan_ = _unit_tangent(traj)
+    tan_ = _unit_tangent(traj) if tangent is None else tangent
     nx, ny = -tan_[:, 1], tan_[:, 0]  # left normal
     px, py = traj.x, traj.y
     ta = math.tan(bench.face_angle)
@@ -306,64 +308,108 @@ def swept_area(traj: trajectory.Trajectory) -> NDArray[np.float64]:
 # --------------------------------------------------------------------------------------------
 # Payload polygon, centroid and side-wall thrust
 # --------------------------------------------------------------------------------------------
-def fill_polygon(area: ArrayLike, length: float, height: float) -> NDArray[np.float64]:
-    """Payload polygon in the tip frame (..., 4, 2) [m] for an in-dipper area [m²].
+def fill_rectangle(area: ArrayLike, length: float, height: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Payload rectangle ``[-length, front] x [0, top]`` in the tip frame [m] for an in-dipper area [m²].
 
     Filling rule: the material is heaped against the back plate (x4 = -length) over the full
     inner height and its front advances towards the lip as the dipper fills — the crowd pushes
     the dipper into the bank and the cut slice is forced to the back (Hemami 1994's picture of a
     filling bucket; the dissertation's remark, 5.1.4, that payload and dipper centroids start apart
     and approach each other as the dipper fills). Once the struck profile (area length x height)
-    is full, further material heaps over the whole length above the struck level (y4 > height).
-    Vertices are counter-clockwise: back-bottom, front-bottom, front-top, back-top.
+    is full, further material heaps over the whole length above the struck level (y4 > height):
+    ``front = -length + A / height, top = height`` for ``A <= length height``, else
+    ``front = 0, top = A / length``.
+
+    Returns:
+        ``(front, top)`` [m], each shaped like ``area``.
     """
     A = np.maximum(np.asarray(area, float), 0.0)
-    full = length * height
-    front = np.where(A <= full, -length + A / height, 0.0)
-    top = np.where(A <= full, height, A / length)
-    back = np.full_like(A, -length)
-    zero = np.zeros_like(A)
+    partial = A <= length * height
+    front = np.where(partial, -length + A / height, 0.0)
+    top = np.where(partial, height, A / length)
+    return front, top
+
+
+def fill_polygon(area: ArrayLike, length: float, height: float) -> NDArray[np.float64]:
+    """Payload polygon in the tip frame (..., 4, 2) [m] for an in-dipper area [m²].
+
+    The rectangle of :func:`fill_rectangle`; vertices counter-clockwise: back-bottom,
+    front-bottom, front-top, back-top.
+    """
+    front, top = fill_rectangle(area, length, height)
+    back = np.full_like(front, -length)
+    zero = np.zeros_like(front)
     xs = np.stack([back, front, front, back], axis=-1)
     ys = np.stack([zero, zero, top, top], axis=-1)
     return np.stack([xs, ys], axis=-1)
 
 
-def polygon_moments(vertices: ArrayLike) -> dict[str, NDArray[np.float64]]:
+def rectangle_moments(x0: ArrayLike, x1: ArrayLike, y0: ArrayLike, y1: ArrayLike) -> dict[str, NDArray[np.float64]]:
+    """Area and moments of axis-aligned rectangles ``[x0, x1] x [y0, y1]`` (closed form).
+
+    ``A = (x1 - x0)(y1 - y0)``, ``Sx = A (x0 + x1) / 2``, ``Sy = A (y0 + y1) / 2``,
+    ``Ixx = (x1³ - x0³)(y1 - y0) / 3``, ``Iyy = (x1 - x0)(y1³ - y0³) / 3``,
+    ``Ixy = (x1² - x0²)(y1² - y0²) / 4``; same keys and sign convention as
+    :func:`polygon_moments` (positive for x1 >= x0, y1 >= y0).
+    """
+    x0, x1, y0, y1 = (np.asarray(z, float) for z in (x0, x1, y0, y1))
+    dx, dy = x1 - x0, y1 - y0
+    A = dx * dy
+    return {
+        "A": A,
+        "Sx": 0.5 * A * (x0 + x1),
+        "Sy": 0.5 * A * (y0 + y1),
+        "Ixx": (x1**3 - x0**3) * dy / 3.0,
+        "Iyy": dx * (y1**3 - y0**3) / 3.0,
+        "Ixy": 0.25 * (x1 * x1 - x0 * x0) * (y1 * y1 - y0 * y0),
+    }
+
+
+def polygon_moments(vertices: ArrayLike, second: bool = True) -> dict[str, NDArray[np.float64]]:
     """Area and first/second moments of simple polygons (..., m, 2) by Green's theorem.
 
-    Returns ``A = ∬dA``, ``Sx = ∬x dA``, ``Sy = ∬y dA``, ``Ixx = ∬x² dA``, ``Iyy = ∬y² dA``,
-    ``Ixy = ∬xy dA`` (signed: positive for counter-clockwise vertices).
+    Returns ``A = ∬dA``, ``Sx = ∬x dA``, ``Sy = ∬y dA`` and, if ``second``, ``Ixx = ∬x² dA``,
+    ``Iyy = ∬y² dA``, ``Ixy = ∬xy dA`` (signed: positive for counter-clockwise vertices). With
+    edges (x0, y0) -> (x1, y1) and ``cr = x0 y1 - x1 y0``:
+    ``A = Σ cr / 2``, ``Sx = Σ (x0 + x1) cr / 6``, ``Ixx = Σ (x0² + x0 x1 + x1²) cr / 12``,
+    ``Ixy = Σ (x0 y1 + 2 x0 y0 + 2 x1 y1 + x1 y0) cr / 24``.
     """
     P = np.asarray(vertices, float)
+    m = P.shape[-2]
     # vertex axis first and contiguous: the sums below then add whole rows (fast) instead of
     # reducing a short strided last axis
     x0 = np.ascontiguousarray(np.moveaxis(P[..., 0], -1, 0))
     y0 = np.ascontiguousarray(np.moveaxis(P[..., 1], -1, 0))
-    x1 = np.roll(x0, -1, axis=0)
-    y1 = np.roll(y0, -1, axis=0)
+    nxt = np.r_[1:m, 0]
+    x1, y1 = x0[nxt], y0[nxt]
     cr = x0 * y1 - x1 * y0
-    return {
+    out = {
         "A": 0.5 * cr.sum(0),
         "Sx": ((x0 + x1) * cr).sum(0) / 6.0,
         "Sy": ((y0 + y1) * cr).sum(0) / 6.0,
-        "Ixx": ((x0 * x0 + x0 * x1 + x1 * x1) * cr).sum(0) / 12.0,
-        "Iyy": ((y0 * y0 + y0 * y1 + y1 * y1) * cr).sum(0) / 12.0,
-        "Ixy": ((x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * cr).sum(0) / 24.0,
     }
+    if second:
+        out["Ixx"] = ((x0 * x0 + x0 * x1 + x1 * x1) * cr).sum(0) / 12.0
+        out["Iyy"] = ((y0 * y0 + y0 * y1 + y1 * y1) * cr).sum(0) / 12.0
+        out["Ixy"] = ((x0 * (y1 + 2 * y0) + x1 * (2 * y1 + y0)) * cr).sum(0) / 24.0
+    return out
 
 
-def polygon_centroid(vertices: ArrayLike) -> NDArray[np.float64]:
+def polygon_centroid(vertices: ArrayLike, moments: dict[str, NDArray[np.float64]] | None = None) -> NDArray[np.float64]:
     """Centroid (5.6) ``(∬x dA, ∬y dA) / ∬dA`` of polygons (..., m, 2) -> (..., 2) [m].
 
-    A polygon of zero area returns the mean of its vertices.
+    A polygon of zero area returns the mean of its vertices. ``moments`` may pass the
+    polygons' :func:`polygon_moments` if already computed.
     """
     P = np.asarray(vertices, float)
-    M = polygon_moments(P)
+    M = polygon_moments(P, second=False) if moments is None else moments
     A = M["A"]
     ok = np.abs(A) > 1e-300
     safe = np.where(ok, A, 1.0)
     c = np.stack([M["Sx"] / safe, M["Sy"] / safe], axis=-1)
-    return np.where(ok[..., None], c, P.mean(axis=-2))
+    if not np.all(ok):
+        c[~ok] = P[~ok].mean(axis=-2)
+    return c
 
 
 def _rot(phi: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -374,7 +420,7 @@ def _rot(phi: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64
 
 def side_wall_thrust(
     wall_polygon: ArrayLike, top_height: ArrayLike, orientation: ArrayLike, density: float,
-    friction_angle: float, gravity: float = 9.81,
+    friction_angle: float, gravity: float = 9.81, moments: dict[str, NDArray[np.float64]] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """At-rest earth-pressure thrust of the payload on one side wall, (5.10)-(5.11).
 
@@ -389,12 +435,13 @@ def side_wall_thrust(
         wall_polygon: (..., m, 2) wetted wall region, tip frame [m], counter-clockwise.
         top_height: (...) [m] world height of the payload top *relative to the tip*.
         orientation: (...) [rad] dipper orientation theta1 + beta.
+        moments: the wall polygons' :func:`polygon_moments` (with second moments), if known.
 
     Returns:
         ``(force [N] (...), point (..., 2) tip frame [m])``; zero area gives force 0 and the
         polygon's centroid as the point.
     """
-    M = polygon_moments(wall_polygon)
+    M = polygon_moments(wall_polygon) if moments is None else moments
     phi = np.asarray(orientation, float)
     s, c = np.sin(phi), np.cos(phi)
     a0 = np.asarray(top_height, float)
@@ -407,7 +454,11 @@ def side_wall_thrust(
     ok = Z > 1e-12 * np.maximum(np.abs(M["A"]), 1e-300)
     safe = np.where(ok, Z, 1.0)
     pt = np.stack([Zx / safe, Zy / safe], axis=-1)
-    return force, np.where(ok[..., None], pt, polygon_centroid(wall_polygon))
+    if not np.all(ok):
+        P = np.asarray(wall_polygon, float)
+        sub = {key: val[~ok] for key, val in M.items()}
+        pt[~ok] = polygon_centroid(P[~ok], sub)
+    return force, pt
 
 
 def payload_acceleration(
@@ -558,7 +609,7 @@ def digging_loads(
         raise TrajectoryError(
             f"digging_loads: joint trajectory has {q.shape[0] if q.ndim else 0} points, trajectory '{traj.name}' has {n}"
         )
-    if not np.allclose(joints.t, traj.t, rtol=0, atol=1e-9 * max(1.0, abs(float(traj.t[-1])))):
+    if joints.t is not traj.t and not np.max(np.abs(np.asarray(joints.t) - traj.t)) <= 1e-9 * max(1.0, abs(float(traj.t[-1]))):
         raise TrajectoryError(f"digging_loads: joint trajectory times differ from trajectory '{traj.name}'")
 
     g = params.gravity
@@ -569,7 +620,7 @@ def digging_loads(
 
     # --- cutting resistance f3 + f4 ------------------------------------------------------------
     that = _unit_tangent(traj)
-    d = depth_of_cut(traj)
+    d = depth_of_cut(traj, that)
     beta_c = cutting_angle(np.arctan2(that[:, 1], that[:, 0]), phi)
     if model == "zelenin":
         Fr = zelenin_resistance(d, W, beta_c, c0v)
@@ -590,9 +641,11 @@ def digging_loads(
     m = np.minimum(m_raw, params.rated_payload)
     vol = m / rho
     over = vol > params.dipper_capacity * (1 + 1e-12)
+    front, top_tip = fill_rectangle(vol / W, L, H)
     poly = fill_polygon(vol / W, L, H)
-    c_tip = polygon_centroid(poly)
-    c_tip = np.where((vol > 0)[:, None], c_tip, np.array([-L, 0.5 * H]))  # empty: back-plate midpoint
+    M_poly = rectangle_moments(-L, front, 0.0, top_tip)  # = polygon_moments(poly), tested
+    c_tip = polygon_centroid(poly, M_poly)
+    c_tip[vol <= 0] = (-L, 0.5 * H)  # empty: back-plate midpoint
     p_world = tip + _rot(phi, c_tip)
 
     f5 = np.zeros((n, 2))
@@ -604,11 +657,17 @@ def digging_loads(
         Fp = Fp - f2v * that
 
     # --- side walls ----------------------------------------------------------------------------
-    world_y = _rot(phi[:, None], poly)[..., 1]  # vertex heights relative to the tip
-    top = world_y.max(axis=-1)
-    wall = poly.copy()
-    wall[..., 1] = np.minimum(wall[..., 1], H)  # only the part of the payload against the wall
-    Fs, ps = side_wall_thrust(wall, top, phi, rho, material.friction_angle, g)
+    # world heights relative to the tip are sin(phi) x4 + cos(phi) y4; over the rectangle
+    # [-L, front] x [0, top_tip] the highest corner is max over x plus max over y
+    sphi, cphi = np.sin(phi), np.cos(phi)
+    top = np.maximum(-L * sphi, front * sphi) + np.maximum(cphi * top_tip, 0.0)
+    if np.any(top_tip > H):  # heaped above the walls: only the part against the wall
+        wall = poly.copy()
+        wall[..., 1] = np.minimum(wall[..., 1], H)
+        M_wall = rectangle_moments(-L, front, 0.0, np.minimum(top_tip, H))
+    else:
+        wall, M_wall = poly, M_poly
+    Fs, ps = side_wall_thrust(wall, top, phi, rho, material.friction_angle, g, moments=M_wall)
 
     return DiggingLoads(
         t=traj.t, cutting_resistance=Fr, cutting_tangential=Ft, cutting_normal=Fn,

@@ -134,41 +134,45 @@ def _compute_constant_subspace(model: pin.Model) -> list[Array] | None:
     return subs
 
 
+# Batched spatial algebra in "structure of arrays" layout: the step index is the LAST axis, so
+# every component is a contiguous row of n numbers and each product below is one vectorized
+# multiply-add over the whole trajectory (about 4x faster than (n, 3, 3) einsum / matmul for
+# 3-vectors, measured). Rotations R (3, 3, n), origins o (3, n), spatial forces (6, n)
+# [linear N; angular N·m].
+def _cross(a: Array, b: Array) -> Array:
+    """a x b for (3, n) arrays (no ``np.cross``: its checks cost more than the product)."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _world_spatial(F: Array, P: Array) -> Array:
-    """(n, 6) spatial force about the world origin: (F, p x F), vectorized over n."""
-    m = np.empty_like(F)
-    m[:, 0] = P[:, 1] * F[:, 2] - P[:, 2] * F[:, 1]
-    m[:, 1] = P[:, 2] * F[:, 0] - P[:, 0] * F[:, 2]
-    m[:, 2] = P[:, 0] * F[:, 1] - P[:, 1] * F[:, 0]
-    return np.concatenate([F, m], axis=1)
+    """(6, n) spatial force about the world origin ``(f, p x f)`` of forces F (n, 3) at points P (n, 3)."""
+    f = F.T
+    return np.concatenate([f, _cross(P.T, f)])
 
 
-def _to_local(H: Array, fw: Array) -> Array:
-    """Spatial forces about the world origin -> local frames of placements H (n, 4, 4)."""
-    R = H[:, :3, :3]
-    o = H[:, :3, 3]
-    f = fw[:, :3]
-    # moment about the joint origin: m_w - o x f
-    m = fw[:, 3:] - np.stack(
-        [o[:, 1] * f[:, 2] - o[:, 2] * f[:, 1], o[:, 2] * f[:, 0] - o[:, 0] * f[:, 2], o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]],
-        axis=1,
-    )
-    RT = np.transpose(R, (0, 2, 1))
-    return np.concatenate([np.einsum("nij,nj->ni", RT, f), np.einsum("nij,nj->ni", RT, m)], axis=1)
+def _rot_t(R: Array, v: Array) -> Array:
+    """R^T v for R (3, 3, n), v (3, n)."""
+    return R[0] * v[0] + R[1] * v[1] + R[2] * v[2]
 
 
-def _to_world(H: Array, fl: Array) -> Array:
-    """Local spatial forces (n, 6) at placements H -> world frame, moment about the origin."""
-    R = H[:, :3, :3]
-    o = H[:, :3, 3]
-    f = np.einsum("nij,nj->ni", R, fl[:, :3])
-    m = np.einsum("nij,nj->ni", R, fl[:, 3:])
-    m = m + np.stack(
-        [o[:, 1] * f[:, 2] - o[:, 2] * f[:, 1], o[:, 2] * f[:, 0] - o[:, 0] * f[:, 2], o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]],
-        axis=1,
-    )
-    return np.concatenate([f, m], axis=1)
+def _rot(R: Array, v: Array) -> Array:
+    """R v for R (3, 3, n), v (3, n)."""
+    return R[:, 0] * v[0] + R[:, 1] * v[1] + R[:, 2] * v[2]
 
+
+def _to_local(R: Array, o: Array, fw: Array) -> Array:
+    """Spatial force about the world origin (6, n) -> local frame of the placement (R, o).
+
+    ``f_l = R^T f``, ``m_l = R^T (m - o x f)``; (R, o) is ``transform_joint_to_world``.
+    """
+    f = fw[:3]
+    return np.concatenate([_rot_t(R, f), _rot_t(R, fw[3:] - _cross(o, f))])
+
+
+def _to_world(R: Array, o: Array, fl: Array) -> Array:
+    """Local spatial force (6, n) at the placement (R, o) -> world frame, moment about the origin."""
+    f = _rot(R, fl[:3])
+    return np.concatenate([f, _rot(R, fl[3:]) + _cross(o, f)])
 
 
 _AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]), "Z": np.array([0.0, 0.0, 1.0])}
@@ -216,55 +220,79 @@ class _Batched:
             aug.appendBodyToJoint(fid, model.inertias[j], pin.SE3.Identity())
             ids.append(fid)
         self.aug = aug
-        import os
-
-        self.threads = max(1, min(2, os.cpu_count() or 1))
+        # One thread: the whole 3001-step trajectory takes ~1.7 ms in C++ (0.6 us per step on
+        # the 14-DoF augmented model); a second OpenMP thread saved < 0.5 ms on a quiet machine
+        # and cost 2-3x when the other core was busy (measured, docs/benchmarks/dynamics.md).
+        self.threads = 1
         self.pool = pin.ModelPool(aug, self.threads)
         self.nj = model.njoints
         self.placements = [np.array(model.jointPlacements[j].homogeneous) for j in range(model.njoints)]
+        self.idx_q = [model.joints[j].idx_q for j in range(model.njoints)]
+        self.idx_v = [model.joints[j].idx_v for j in range(model.njoints)]
+        self._buffers: dict[int, tuple[Array, Array, Array]] = {}
+
+    def _inputs(self, n: int) -> tuple[Array, Array, Array]:
+        """Reusable (n, nq_aug), (n, nv_aug) input buffers (free-flyer entries stay at rest)."""
+        buf = self._buffers.get(n)
+        if buf is None:
+            nj = self.nj
+            qa = np.zeros((n, 8 * (nj - 1)))
+            qa[:, 7::8] = 1.0  # free-flyer quaternion w (x, y, z, w ordering)
+            buf = (qa, np.zeros((n, 7 * (nj - 1))), np.zeros((n, 7 * (nj - 1))))
+            self._buffers = {n: buf}  # keep one size only
+        return buf
 
     def run(self, q: Array, v: Array, a: Array) -> tuple[Array, Array]:
+        """Joint efforts (nv, n) and transmitted spatial forces (njoints, 6, n), local frames."""
         n = q.shape[0]
         nj = self.nj
         # C-ordered (n, nq) arrays: their transposes are the column-major (nq, n) batches
-        # Pinocchio wants, passed without copies.
-        qa = np.zeros((n, 8 * (nj - 1)))
-        va = np.zeros((n, 7 * (nj - 1)))
-        aa = np.zeros((n, 7 * (nj - 1)))
-        qa[:, 7::8] = 1.0  # free-flyer quaternion w (x, y, z, w ordering)
-        for j in range(1, nj):
-            qa[:, 8 * (j - 1)] = q[:, self.model.joints[j].idx_q]
-            va[:, 7 * (j - 1)] = v[:, self.model.joints[j].idx_v]
-            aa[:, 7 * (j - 1)] = a[:, self.model.joints[j].idx_v]
-        ta = pin.rneaInParallel(self.threads, self.pool, qa.T, va.T, aa.T)
-        ta = np.asarray(ta).reshape(self.aug.nv, n).T
-        tau = np.empty((n, self.model.nv))
-        f_local = np.zeros((n, nj, 6))
-        for j in range(1, nj):
-            c = 7 * (j - 1)
-            tau[:, self.model.joints[j].idx_v] = ta[:, c]
-            f_local[:, j] = ta[:, c + 1 : c + 7]
+        # Pinocchio wants, passed without copies. Only the original joints' columns change.
+        qa, va, aa = self._inputs(n)
+        qa[:, 0::8] = q[:, self.idx_q[1:]]
+        va[:, 0::7] = v[:, self.idx_v[1:]]
+        aa[:, 0::7] = a[:, self.idx_v[1:]]
+        ta = np.asarray(pin.rneaInParallel(self.threads, self.pool, qa.T, va.T, aa.T))
+        ta = ta.reshape(nj - 1, 7, n)  # (nv_aug, n) C-ordered: per joint [tau_j, f_j (6)]
+        tau = np.empty((self.model.nv, n))
+        tau[self.idx_v[1:]] = ta[:, 0]
+        f_local = np.zeros((nj, 6, n))
+        f_local[1:] = ta[:, 1:]
         return tau, f_local
 
-    def placements_world(self, q: Array) -> Array:
-        """(n, njoints, 4, 4) ``transform_joint_to_world`` of every joint, vectorized."""
+    def placements_world(self, q: Array) -> tuple[Array, Array]:
+        """``transform_joint_to_world`` of every joint, vectorized: rotations (njoints, 3, 3, n)
+        and origins (njoints, 3, n) [m] (step index last)."""
         n = q.shape[0]
-        H = np.zeros((n, self.nj, 4, 4))
-        H[:, 0] = np.eye(4)
+        R = np.empty((self.nj, 3, 3, n))
+        o = np.empty((self.nj, 3, n))
+        R[0] = np.eye(3)[:, :, None]
+        o[0] = 0.0
         for j in range(1, self.nj):
             kind, w = self.axes[j - 1]
-            x = q[:, self.model.joints[j].idx_q]
-            T = np.zeros((n, 4, 4))
-            T[:, 3, 3] = 1.0
-            if kind == "R":
-                c, s_ = np.cos(x), np.sin(x)
-                K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
-                T[:, :3, :3] = np.eye(3) + s_[:, None, None] * K + (1 - c)[:, None, None] * (K @ K)
+            x = q[:, self.idx_q[j]]
+            p = self.model.parents[j]
+            P = self.placements[j]
+            # Rp = R_p P_R (rotation of the joint frame before its own motion), op its origin;
+            # (3, 3) @ (3, 3, n) broadcasts one small GEMM per row.
+            if p == 0:  # parent is the world: constant
+                Rp = np.broadcast_to(P[:3, :3][:, :, None], (3, 3, n))
+                op = np.broadcast_to(P[:3, 3][:, None], (3, n))
             else:
-                T[:, :3, :3] = np.eye(3)
-                T[:, :3, 3] = x[:, None] * w
-            H[:, j] = H[:, self.model.parents[j]] @ self.placements[j] @ T
-        return H
+                Rp = np.einsum("ilN,lk->ikN", R[p], P[:3, :3])
+                op = o[p] + _rot(R[p], np.broadcast_to(P[:3, 3][:, None], (3, n)))
+            if kind == "R":  # Rodrigues: R(x) = I + sin x K + (1 - cos x) K^2
+                K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+                if p == 0:
+                    RK, RKK = (P[:3, :3] @ K)[:, :, None], (P[:3, :3] @ K @ K)[:, :, None]
+                else:
+                    RK, RKK = np.einsum("ilN,lk->ikN", Rp, K), np.einsum("ilN,lk->ikN", Rp, K @ K)
+                R[j] = Rp + np.sin(x) * RK + (1 - np.cos(x)) * RKK
+                o[j] = op
+            else:
+                R[j] = Rp
+                o[j] = op + x * np.einsum("ilN,l->iN", Rp, w)
+        return R, o
 
 
 _BATCHED_CACHE: dict[int, tuple[pin.Model, _Batched]] = {}
@@ -330,64 +358,69 @@ def inverse_dynamics(
     subs = _constant_subspace(model) if method in ("auto", "superpose", "batched") else None
     if method == "superpose" and subs is None:
         raise ModelError("method 'superpose' needs joints with a constant motion subspace; use method='fext'")
-    tau = np.empty((n, model.nv))
-    f_local = np.zeros((n, nj, 6))
-    H = np.zeros((n, nj, 4, 4))
-    H[:, 0] = np.eye(4)
     rnea = pin.rnea
     f_data = data.f
     oMi = data.oMi
+    # Internally: tau (nv, n), forces (njoints, 6, n), placements R (njoints, 3, 3, n), o (njoints, 3, n).
     if batched is not None and subs is not None:
         tau, f_local = batched.run(q, v, a)
-        H = batched.placements_world(q)
-    elif subs is not None:
-        liMi = data.liMi
-        for k in range(n):
-            tau[k] = rnea(model, data, q[k], v[k], a[k])
-            for j in range(1, nj):
-                f_local[k, j] = f_data[j].vector
-                H[k, j] = liMi[j].homogeneous  # RNEA updates liMi, not oMi
-        for j in range(1, nj):  # compose world placements, vectorized over steps
-            H[:, j] = H[:, model.parents[j]] @ H[:, j]
-    if subs is not None:
-        # Loads: spatial force about the world origin, summed per parent joint.
+        R, o = batched.placements_world(q)
+    else:
+        tau = np.empty((n, model.nv))
+        f_local = np.zeros((n, nj, 6))
+        H = np.zeros((n, nj, 4, 4))
+        H[:, 0] = np.eye(4)
+        if subs is not None:  # RNEA per step without loads; loads superposed below
+            liMi = data.liMi
+            for k in range(n):
+                tau[k] = rnea(model, data, q[k], v[k], a[k])
+                for j in range(1, nj):
+                    f_local[k, j] = f_data[j].vector
+                    H[k, j] = liMi[j].homogeneous  # RNEA updates liMi, not oMi
+            for j in range(1, nj):  # compose world placements, vectorized over steps
+                H[:, j] = H[:, model.parents[j]] @ H[:, j]
+        else:  # the reference: Pinocchio's fext, each load moved to its joint's local frame
+            fext = pin.StdVec_Force()
+            for _ in range(nj):
+                fext.append(pin.Force.Zero())
+            fw_all = [_world_spatial(ld.force, ld.point).T for ld in loads]
+            for k in range(n):
+                pin.forwardKinematics(model, data, q[k])
+                acc = [np.zeros(6) for _ in range(nj)]
+                for fw, j in zip(fw_all, lj):
+                    acc[j] = acc[j] + np.asarray(oMi[j].actInv(pin.Force(fw[k])).vector)
+                for j in range(nj):
+                    fext[j] = pin.Force(acc[j])
+                tau[k] = rnea(model, data, q[k], v[k], a[k], fext)
+                for j in range(1, nj):
+                    f_local[k, j] = f_data[j].vector
+                    H[k, j] = oMi[j].homogeneous
+        tau, f_local = tau.T.copy(), f_local.transpose(1, 2, 0).copy()
+        R, o = H[..., :3, :3].transpose(1, 2, 3, 0), H[..., :3, 3].transpose(1, 2, 0)
+    if subs is not None and loads:
+        # Loads: spatial force about the world origin, summed per parent joint; a load on body
+        # b is carried by every joint on the path from the root to b. By linearity of RNEA in
+        # fext its effect is -X_j^* F on the joint force and -S_j^T X_j^* F on the effort.
         per_joint: dict[int, Array] = {}
         for ld, j in zip(loads, lj):
             fw = _world_spatial(ld.force, ld.point)
-            per_joint[j] = per_joint.get(j, 0.0) + fw
-        # A load on body b is carried by every joint on the path from the root to b.
-        carried = np.zeros((n, nj, 6))
+            per_joint[j] = per_joint[j] + fw if j in per_joint else fw
+        carried: dict[int, Array] = {}
         for b, fw in per_joint.items():
             for j in model.supports[b]:
-                if j == 0:
-                    continue
-                carried[:, j] += fw
-        for j in range(1, nj):
-            if not np.any(carried[:, j]):
-                continue
-            fl = _to_local(H[:, j], carried[:, j])
-            f_local[:, j] -= fl
+                if j != 0:
+                    carried[j] = carried[j] + fw if j in carried else fw
+        for j, fw in carried.items():
+            fl = _to_local(R[j], o[j], fw)
+            f_local[j] -= fl
             iv, nvj = model.joints[j].idx_v, model.joints[j].nv
-            tau[:, iv : iv + nvj] -= fl @ subs[j]
-    else:
-        fext = pin.StdVec_Force()
-        for _ in range(nj):
-            fext.append(pin.Force.Zero())
-        fw_all = [_world_spatial(ld.force, ld.point) for ld in loads]
-        for k in range(n):
-            pin.forwardKinematics(model, data, q[k])
-            acc = [np.zeros(6) for _ in range(nj)]
-            for fw, j in zip(fw_all, lj):
-                acc[j] = acc[j] + np.asarray(oMi[j].actInv(pin.Force(fw[k])).vector)
-            for j in range(nj):
-                fext[j] = pin.Force(acc[j])
-            tau[k] = rnea(model, data, q[k], v[k], a[k], fext)
-            for j in range(1, nj):
-                f_local[k, j] = f_data[j].vector
-                H[k, j] = oMi[j].homogeneous
-    f_world = np.zeros_like(f_local)
+            tau[iv : iv + nvj] -= subs[j].T @ fl
+    f_world = np.empty((nj, 6, n))
+    f_world[0] = 0.0
     for j in range(1, nj):
-        f_world[:, j] = _to_world(H[:, j], f_local[:, j])
+        f_world[j] = _to_world(R[j], o[j], f_local[j])
+    # (n, ...) views of the step-last arrays: no copies; tau[:, k] and f[:, j, c] are contiguous rows
+    tau, f_local, f_world = tau.T, f_local.transpose(2, 0, 1), f_world.transpose(2, 0, 1)
     return InverseDynamicsResult(tau, f_local, f_world, tuple(model.names))
 
 
