@@ -291,9 +291,87 @@ def test_submodel_from_global_solution_coarse():
     r = fem_submodel_crack(displacement_from_model(gm, dofs), 1.0, 0.2, 0.4,
                            origin=(2.5, 2.5, 0.0), e_length=(1, 0, 0), e_depth=(0, 0, 1),
                            W=1.6, L=1.6, front_size=0.2 / 8, n_domains=2)
-    nr = newman_raju(0.2, 0.4, 1.0, 1.6, r.phi, SIG, 0.0)
-    assert abs(r.K_I[-1] / nr[-1] - 1) < 0.06
+    nr = newman_raju(0.2, 0.4, 1.0, 1.6, np.pi / 2, SIG, 0.0)
+    assert abs(r.k_deepest / nr - 1) < 0.06
     assert r.domain_spread < 0.01
+    # half model: stations over the whole front, the uniform field gives a symmetric K_I
+    # (the two meshed halves are not mirror images: 1 % for the element-scale noise)
+    assert r.phi[0] < np.deg2rad(10) and r.phi[-1] > np.deg2rad(170)
+    np.testing.assert_allclose(r.K_I, r.K_I[::-1], rtol=0.01)  # mirror stations, same K
+
+
+def _bending_along_length(beta, c, E=230e9, nu=0.3, sigma=SIG):
+    """Exact displacement [m] of sigma_yy = sigma (1 + beta x / c) (tension plus in-plane
+    bending about z; all other stresses zero) at local points (n, 3) [m]."""
+
+    def u(p):
+        x, y, z = p[:, 0], p[:, 1], p[:, 2]
+        k = sigma * beta / c
+        ux = -nu * sigma / E * x - k * (y**2 + nu * (x**2 - z**2)) / (2 * E)
+        uy = sigma / E * y + k * x * y / E
+        uz = -nu * sigma / E * z - nu * k * x * z / E
+        return np.c_[ux, uy, uz]
+
+    return u
+
+
+def _bracket(r, beta, c, a, t, W):
+    """Newman-Raju at the membrane stress of the station's own x (``local``) and of x/2
+    (``half``: the weighting of a through crack, whose end K sees the stress at c/2)."""
+    ph = r.phi
+    x = c * np.cos(ph)
+    phi_nr = np.minimum(ph, np.pi - ph)
+    loc = newman_raju(a, c, t, W, phi_nr, SIG * (1 + beta * x / c), 0.0)
+    half = newman_raju(a, c, t, W, phi_nr, SIG * (1 + beta * x / (2 * c)), 0.0)
+    return loc, half
+
+
+def test_submodel_half_model_sees_the_gradient_along_the_crack():
+    # sigma_yy = sigma (1 + x / (2c)) along the crack length (exact field, prescribed on the
+    # cut faces): the end x = +c (phi = 0) sees 1.5 sigma, the end x = -c (phi = pi) 0.5 sigma.
+    # The quarter model's x-mirroring would average them; the half model must not.
+    # Coarse (front a/6, one domain, ~10 s). Checks: (1) K_I at the loaded end above the other
+    # (measured 74 vs 33 MPa√m); (2) at each end the FEM lies between Newman-Raju at the local
+    # stress sigma(x) (too steep: K integrates the load over the crack) and Newman-Raju at
+    # sigma(x/2) (the through-crack weighting), stations 5-30 and 150-175 deg; (3) the deepest
+    # point does not see the antisymmetric part: within 8 % of Newman-Raju at sigma (measured
+    # -6.1 %: front a/6 and the displacement-held cut faces at W = 3c stiffen the block).
+    from dipperdyn.fracture.fem import fem_submodel_crack
+
+    a, c, t, W, beta = 0.2, 0.4, 1.0, 1.2, 0.5
+    r = fem_submodel_crack(_bending_along_length(beta, c), t, a, c, W=W, L=W,
+                           front_size=a / 6, n_domains=1)
+    loc, half = _bracket(r, beta, c, a, t, W)
+    ends = (r.phi < np.deg2rad(31)) | (r.phi > np.deg2rad(149))
+    assert r.K_I[0] > 1.8 * r.K_I[-1]
+    lo, hi = np.minimum(loc, half), np.maximum(loc, half)
+    assert np.all((r.K_I[ends] > lo[ends]) & (r.K_I[ends] < hi[ends]))
+    nr = newman_raju(a, c, t, W, np.pi / 2, SIG, 0.0)
+    assert abs(r.k_deepest / nr - 1) < 0.08
+
+
+@pytest.mark.slow
+def test_submodel_half_model_gradient_superposes_on_the_uniform_field():
+    # Same gradient field, front a/10, three domains. K_I is linear in the load and the
+    # antisymmetric part changes sign between phi and pi - phi, so the symmetric part
+    # (K(phi) + K(pi - phi)) / 2 of the gradient case equals that of the uniform field on the
+    # same mesh (the mesh does not depend on the load). Tolerance 0.5 %: the discrete J is a
+    # quadratic form, sqrt(J E') is linear in the load only up to the discretisation error
+    # (measured 0.2 % at a/8). The deepest point sees only the symmetric part: 0.5 % too.
+    from dipperdyn.fracture.fem import fem_submodel_crack
+
+    a, c, t, W, beta = 0.2, 0.4, 1.0, 1.6, 0.5
+    kw = dict(W=W, L=W, front_size=a / 10)
+    r = fem_submodel_crack(_bending_along_length(beta, c), t, a, c, **kw)
+    r0 = fem_submodel_crack(_bending_along_length(0.0, c), t, a, c, **kw)
+    np.testing.assert_allclose(0.5 * (r.K_I + r.K_I[::-1]), 0.5 * (r0.K_I + r0.K_I[::-1]),
+                               rtol=0.005)  # linearity, see above
+    assert r.k_deepest == pytest.approx(r0.k_deepest, rel=0.005)
+    loc, half = _bracket(r, beta, c, a, t, W)
+    ends = (r.phi < np.deg2rad(31)) | (r.phi > np.deg2rad(149))
+    lo, hi = np.minimum(loc, half), np.maximum(loc, half)
+    assert np.all((r.K_I[ends] > lo[ends]) & (r.K_I[ends] < hi[ends]))
+    assert r.domain_spread < 0.01 and r0.domain_spread < 0.01
 
 
 def _total_memory_gb() -> float:
@@ -335,7 +413,10 @@ def test_submodel_matches_traction_model_and_is_frame_invariant():
                             origin=(2.5, 2.5, 0.0), **kw)
     r3 = fem_surface_crack(1.0, 2.0, 0.2, 0.4, sigma_t=SIG, front_size=0.02, length=2.0)
     assert np.allclose(r1.K_I, r2.K_I, rtol=1e-3)
-    assert np.allclose(r1.K_I, r3.K_I, rtol=0.03)
+    # half model: stations 5 ... 175 deg; the first nine are the quarter model's 5 ... 90 deg
+    np.testing.assert_allclose(r1.phi[:len(r3.phi)], r3.phi)
+    assert np.allclose(r1.K_I[:len(r3.phi)], r3.K_I, rtol=0.03)
+    assert np.allclose(r1.K_I[len(r3.phi) - 1:], r3.K_I[::-1], rtol=0.03)  # mirror half
 
 
 def test_closing_field_gives_negative_k():

@@ -164,21 +164,42 @@ class Crack2DResult:
 
 # ------------------------------------------------------------------------------ fronts
 class EllipseFront:
-    """Quarter-elliptical front ``x = c cos th, z = a sin th`` (0 <= th <= pi/2) in y = 0."""
+    """Elliptical front ``x = c cos th, z = a sin th`` in the plane y = 0: the quarter
+    0 <= th <= pi/2 (``half=False``, quarter models) or the half 0 <= th <= pi
+    (``half=True``: the whole front of a semi-elliptical surface crack, th = pi at x = -c).
+    Arc length s from th = 0; ``theta_max`` is pi/2 or pi."""
 
-    def __init__(self, a: float, c: float):
-        self.a, self.c = float(a), float(c)
-        th = np.linspace(0.0, np.pi / 2, 4001)
+    def __init__(self, a: float, c: float, half: bool = False):
+        self.a, self.c, self.half = float(a), float(c), bool(half)
+        self.theta_max = np.pi if self.half else np.pi / 2
+        th = np.linspace(0.0, self.theta_max, 8001 if self.half else 4001)
         ds = np.hypot(self.c * np.sin(th), self.a * np.cos(th))
         s = np.r_[0.0, np.cumsum(0.5 * (ds[1:] + ds[:-1]) * np.diff(th))]
         self._th, self._s = th, s
         self.length = float(s[-1])
 
     def s_of(self, th):
+        """Arc length [m] at parametric angle(s) ``th`` [rad]."""
         return np.interp(th, self._th, self._s)
+
+    def theta_of(self, s):
+        """Parametric angle [rad] at arc length(s) ``s`` [m]."""
+        return np.interp(s, self._s, self._th)
 
     def project(self, P: np.ndarray):
         """Distance r, arc length s of the nearest front point and unit normal n (k, 3)."""
+        if self.half:
+            neg = P[:, 0] < 0.0
+            Q = P.copy()
+            Q[:, 0] = np.abs(Q[:, 0])
+            r, th, n = self._project_quarter(Q)
+            th = np.where(neg, np.pi - th, th)
+            n[neg, 0] *= -1.0
+            return r, self.s_of(th), n
+        r, th, n = self._project_quarter(P)
+        return r, self.s_of(th), n
+
+    def _project_quarter(self, P: np.ndarray):
         a, c = self.a, self.c
         X, Y, Z = P[:, 0], P[:, 1], P[:, 2]
         th = np.arctan2(Z / a, X / c)
@@ -199,7 +220,7 @@ class EllipseFront:
         nn = np.hypot(nx, nz)
         n = np.zeros_like(P)
         n[:, 0], n[:, 2] = nx / nn, nz / nn
-        return r, self.s_of(th), n
+        return r, th, n
 
 
 class LineFront:
@@ -247,8 +268,10 @@ def station_grid(front, h: float, *, spacing: float = 6.0) -> np.ndarray:
     mesh of :func:`~dipperdyn.fracture.fem_mesh.plate_crack_mesh` every interval spans about
     ``spacing`` local elements: shorter bumps pick up element-scale noise of the tetrahedral
     front, see docs/fracture-fem.md); at least 2 intervals."""
+    tmax = getattr(front, "theta_max", np.pi / 2)
     n = max(2, int(math.ceil((np.pi / 2) / (spacing * h / front.c))))
-    return front.s_of(np.linspace(0.0, np.pi / 2, n + 1))
+    n = n * int(round(tmax / (np.pi / 2)))  # the half front: the same intervals mirrored
+    return front.s_of(np.linspace(0.0, tmax, n + 1))
 
 
 def _node_bump(s, nodes, k, smooth=True):
@@ -358,7 +381,7 @@ def _front_k(model, dofs, front, h, radii, phi, E, nu, graded=True):
     """J and K (n_domains, n_phi) at angles ``phi`` from the nodal J of the front; the radial
     domain radii scale with the local front size (``radii`` are those at the deepest point)."""
     nodes = station_grid(front, h)
-    th = np.linspace(0.0, np.pi / 2, len(nodes))
+    th = front.theta_of(nodes)
     fac = front_size_factor(th, front.a, front.c) if graded else np.ones_like(th)
     Jn, info = domain_integral_j(model, dofs, front, nodes, np.outer(radii, fac))
     sq = front.s_of(phi)
@@ -614,25 +637,50 @@ def fem_submodel_crack(
     e_length=(1.0, 0.0, 0.0), e_depth=(0.0, 0.0, 1.0), W: float | None = None,
     L: float | None = None, E: float = 230e9, nu: float = 0.3, front_size: float | None = None,
     n_domains: int = 3, order: int = 2, phi=None, far_size: float | None = None,
-    solver: str = "auto",
+    solver: str = "auto", half: bool = True,
 ) -> CrackFrontResult:
     """Surface crack in a submodel driven by the displacement field of a global solution.
 
     The submodel is a plate block around the crack site: local frame x along ``e_length``
     (crack length), z along ``e_depth`` (from the cracked surface into the plate, the surface
     through ``origin``), y = z × x (normal to the crack plane); extent ``[-W, W] x [-L, L] x
-    [0, t]`` (defaults ``max(3 c, 2 t)``), crack centred at ``origin``. The global displacement
-    (``displacement(points_global) -> u_global``, see :func:`displacement_from_model`) is
-    evaluated at the cut faces x = ±W and y = ±L, rotated into the local frame and
-    *symmetrised* about the crack plane and the crack's mid-plane,
+    [0, t]`` [m] (defaults ``max(3 c, 2 t)``), crack centred at ``origin``. The global
+    displacement (``displacement(points_global) -> u_global`` [m], see
+    :func:`displacement_from_model`) is evaluated at the cut faces, rotated into the local
+    frame and symmetrised about the crack plane,
 
-        u_sym(x, y, z) = 1/4 sum_{sx, sy = ±1} diag(sx, sy, 1) u(sx x, sy y, z),
+        u_sym(x, y, z) = 1/2 sum_{sy = ±1} diag(1, sy, 1) u(x, sy y, z),
 
-    which keeps the mode-I (opening) part and removes rigid-body motion except a translation
-    in z; the quarter model of :func:`fem_surface_crack` then applies, with these
-    displacements prescribed on the cut faces (lift: ``F = -K u_b``, the faces held) and the
-    plate surfaces z = 0, t free. Mode II/III parts and a stress gradient along the crack
-    length are averaged out: the result is the K_I of the symmetric part of the local field.
+    which keeps the mode-I (opening) part, removes modes II/III and the rigid motions that
+    would open the crack plane; the *half* model (symmetry plane y = 0 only, the whole crack
+    -c <= x <= c) then carries these displacements on the cut faces x = ±W and y = L (lift
+    ``F = -K u_b``, the faces held) with the plate surfaces z = 0, t free. A stress gradient
+    along the crack length is kept: K_I is reported along the whole front, ``phi`` from 0
+    (the end x = +c) over pi/2 (deepest point) to pi (the end x = -c).
+
+    ``half=False`` is the cheaper quarter model of the earlier version: the field is also
+    symmetrised about the crack's mid-plane (``1/4 sum_{sx, sy} diag(sx, sy, 1) u(sx x, sy y,
+    z)``), which averages the two crack ends (only right for a field symmetric in x); phi then
+    runs from 0 to pi/2.
+
+    Args:
+        displacement: callable ``(n, 3) global points [m] -> (n, 3) displacements [m]``.
+        t: plate thickness [m]; a: crack depth [m]; c: half surface length [m].
+        origin: crack centre on the cracked surface, global coordinates [m].
+        e_length, e_depth: global directions of the crack length and of the depth.
+        W, L: half extents of the block along x and y [m].
+        E: Young's modulus [Pa]; nu: Poisson's ratio (K from J in plane strain).
+        front_size: element size at the deepest point of the front [m] (default min(a, c)/12).
+        n_domains: number of domain radii; order: Lagrange order of the field.
+        phi: parametric angles of the stations [rad] (default 5 ... 175 degrees, or 5 ... 90
+            for ``half=False``); pi/2 is always added.
+        far_size: element size far from the crack [m].
+        solver: see :class:`~dipperdyn.stress.solve_static.StaticModel`.
+        half: half model (default) or the x-symmetrised quarter model.
+
+    Returns:
+        :class:`CrackFrontResult` (K_I [Pa·sqrt(m)] at ``phi``; ``k_deepest`` at pi/2).
+
     The global plate must extend over the mirrored block (the site at least W, L from edges).
     """
     from ..stress.solve_static import StaticModel
@@ -656,46 +704,55 @@ def fem_submodel_crack(
         raise CrackError("fem_submodel_crack: domain radius does not fit; use a smaller front_size")
     far = float(far_size or min(t, c + t) / 3)
     mesh = plate_crack_mesh(t, Wb, Lb, a, c, h, far_size=far, tube_radius=1.05 * radii.max(),
-                            pin=False)
+                            pin=False, half=half)
     tm = time.perf_counter() - T0
     t1 = time.perf_counter()
     if solver == "auto":
         solver = "direct" if _estimate_dofs(mesh, order) <= DIRECT_DOFS else "amg"
-    fixed = {"sym_x": "x", "ligament": "y", "side": "xyz", "load": "xyz"}
+    if half:
+        fixed = {"ligament": "y", "side": "xyz", "side_neg": "xyz", "load": "xyz"}
+    else:
+        fixed = {"sym_x": "x", "ligament": "y", "side": "xyz", "load": "xyz"}
     model = StaticModel(mesh, E, nu, fixed, order=order, solver=solver)
     x = model.dof_coords
     tol = 1e-7 * max(Wb, Lb, t)
-    bnd = np.nonzero((x[:, 0] > Wb - tol) | (x[:, 1] > Lb - tol))[0]
+    bnd = np.nonzero((np.abs(x[:, 0]) > Wb - tol) | (x[:, 1] > Lb - tol))[0]
     pb = x[bnd]
     usum = np.zeros((len(bnd), 3))
-    for sx in (1.0, -1.0):
-        for sy in (1.0, -1.0):
-            m = np.array([sx, sy, 1.0])
-            pg = o + (pb * m) @ R.T
-            ug = np.asarray(displacement(pg), float).reshape(len(bnd), 3)
-            if not np.all(np.isfinite(ug)):
-                raise CrackError("fem_submodel_crack: the global displacement is not finite at "
-                                 "some submodel boundary points (block outside the global body?)")
-            usum += (ug @ R) * m
+    mirrors = [(1.0, 1.0), (1.0, -1.0)] if half else [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+    for sx, sy in mirrors:
+        m = np.array([sx, sy, 1.0])
+        pg = o + (pb * m) @ R.T
+        ug = np.asarray(displacement(pg), float).reshape(len(bnd), 3)
+        if not np.all(np.isfinite(ug)):
+            raise CrackError("fem_submodel_crack: the global displacement is not finite at "
+                             "some submodel boundary points (block outside the global body?)")
+        usum += (ug @ R) * m
     ub = np.zeros((model.n_nod, 3))
-    ub[bnd] = 0.25 * usum
+    ub[bnd] = usum / len(mirrors)
     ub = ub.ravel()
     dofs = model.solve_dofs(-(model.K @ ub)) + ub
     t2 = time.perf_counter()
-    front = EllipseFront(a, c)
+    front = EllipseFront(a, c, half=half)
     if phi is None:
-        phi = np.deg2rad([5, 10, 15, 22.5, 30, 45, 60, 75, 90])
+        deg = [5, 10, 15, 22.5, 30, 45, 60, 75, 90]
+        if half:
+            deg = deg + [180 - d for d in deg[::-1][1:]]
+        phi = np.deg2rad(deg)
     phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
+    if np.any(phi < 0) or np.any(phi > front.theta_max + 1e-12):
+        raise ParameterError(f"fem_submodel_crack: phi must lie in [0, {front.theta_max:.4g}]")
     J, K, info = _front_k(model, dofs, front, h, radii, phi, E, nu)
     tj = time.perf_counter() - t2
     Km = K.mean(0)
     timings = {"mesh": tm, "assemble_solve": t2 - t1, "j_integral": tj,
                "total": time.perf_counter() - T0}
     geom = {"t": t, "W": Wb, "L": Lb, "a": a, "c": c, "origin": o, "frame": R, "E": E,
-            "nu": nu, "far_size": far, **info}
+            "nu": nu, "far_size": far, "half": bool(half), **info}
+    i_deep = int(np.argmin(np.abs(phi - np.pi / 2)))
     return CrackFrontResult(
         phi=phi, K_I=Km, K_I_per_domain=K, J=J, radii=radii, domain_spread=_spread(K),
-        k_deepest=float(Km[-1]), n_dofs=int(model.n_dof), n_cells=int(model.n_cells),
+        k_deepest=float(Km[i_deep]), n_dofs=int(model.n_dof), n_cells=int(model.n_cells),
         front_size=h, geometry=geom, timings=timings,
     )
 

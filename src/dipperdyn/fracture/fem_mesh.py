@@ -10,6 +10,8 @@ Two families, both returned as :class:`meshio.Mesh` with named ``cell_sets`` so 
   cracked free surface of a surface crack, or a symmetry plane of an embedded crack);
   y = L is ``load``; z = t ``back``; x = W ``side``; a small patch ``pin`` of the ligament far
   from the crack takes u_z = 0 to remove the rigid z translation of a free plate.
+  With ``half=True`` the half model (y >= 0 only) of the block [-W, W] with the whole
+  semi-elliptical crack: no ``sym_x``, the face x = -W is ``side_neg`` (submodel route).
   Linear tetrahedra (the solver raises the field order), refined with a gmsh distance field:
   size ``front_size`` within ``tube_radius`` of the crack front, growing to ``far_size``.
 * :func:`slab_crack_mesh` - plane-strain slab (one hexahedron layer, thickness ``dz``) of a
@@ -126,9 +128,12 @@ def plate_crack_mesh(
     t: float, W: float, L: float, a: float, c: float, front_size: float, *,
     far_size: float | None = None, tube_radius: float | None = None, growth: float = 0.35,
     pin: bool = True, threads: int = 1, graded: bool = True, floor: float = 0.25,
+    half: bool = False,
 ):
     """Quarter-model tetrahedral mesh of a plate [0,W]x[0,L]x[0,t] with a quarter-elliptical
-    crack {y = 0, (x/c)^2 + (z/a)^2 < 1} (see the module docstring for the region names).
+    crack {y = 0, (x/c)^2 + (z/a)^2 < 1} (see the module docstring for the region names), or
+    with ``half=True`` the half model [-W,W]x[0,L]x[0,t] with the whole semi-elliptical crack
+    (no ``sym_x``; the face x = -W is ``side_neg``).
 
     Args:
         t: extent along z (plate thickness, or half-height of a block for embedded cracks).
@@ -142,6 +147,7 @@ def plate_crack_mesh(
         pin: add the small ``pin`` patch (u_z = 0) on the ligament at the far corner.
         graded: scale the front size and the tube radius along the front by
             :func:`front_size_factor` (with ``floor``); otherwise uniform ``front_size``.
+        half: model both halves x < 0 and x > 0 (symmetry plane y = 0 only).
     """
     for nm, v in (("t", t), ("W", W), ("L", L), ("a", a), ("c", c), ("front_size", front_size)):
         if not (np.isfinite(v) and v > 0):
@@ -154,7 +160,8 @@ def plate_crack_mesh(
     tube = float(tube_radius or 7 * front_size)
     with _Session("plate_crack", threads) as gm:
         occ = gm.model.occ
-        box = occ.addBox(0, 0, 0, W, L, t)
+        x_lo = -W if half else 0.0
+        box = occ.addBox(x_lo, 0, 0, W - x_lo, L, t)
         if a <= c:
             disk = occ.addDisk(0, 0, 0, c, a)
         else:
@@ -180,18 +187,20 @@ def plate_crack_mesh(
         eps = max(1e-5 * max(t, W, L), 1e-6)  # OCC bounding boxes carry ~1e-7 m tolerance
         groups: dict[str, list[int]] = {k: [] for k in
                                         ("crack", "ligament", "pin", "sym_x", "surface", "load",
-                                         "back", "side")}
+                                         "back", "side", "side_neg")}
         for s in sorted(bnd):
             x0, y0, z0, x1, y1, z1 = gm.model.getBoundingBox(2, s)
             cx, _, cz = gm.model.occ.getCenterOfMass(2, s)
             if y1 < eps:
-                if x1 < c + eps and z1 < a + eps:
+                if x1 < c + eps and z1 < a + eps and x0 > -c - eps:
                     groups["crack"].append(s)
                 elif pin and x0 > W - p - eps and abs(z1 - z0) < p + eps:
                     groups["pin"].append(s)
                 else:
                     groups["ligament"].append(s)
-            elif x1 < eps:
+            elif half and x1 < -W + eps:
+                groups["side_neg"].append(s)
+            elif not half and x1 < eps:
                 groups["sym_x"].append(s)
             elif z1 < eps:
                 groups["surface"].append(s)
@@ -212,12 +221,13 @@ def plate_crack_mesh(
         for s in groups["ligament"]:
             lb |= {abs(cv) for _, cv in gm.model.getBoundary([(2, s)], oriented=False)}
         front = sorted(cb & lb)
-        if len(front) != 1:
+        if not (len(front) == 1 or (half and len(front) == 2)):
             raise MeshError(f"plate_crack_mesh: crack front curve not identified ({front})")
         h0, fl = float(front_size), (float(floor) if graded else 1.0)
         tube_k = tube / h0
 
         def size(dim, tag, x, y, z, lc):
+            x = abs(x)  # the half model is symmetric about x = 0 (nothing changes for x >= 0)
             th = _nearest_theta(x, z, a, c)
             d = math.sqrt((x - c * math.cos(th)) ** 2 + (z - a * math.sin(th)) ** 2 + y * y)
             if graded:
