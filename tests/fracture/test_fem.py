@@ -155,9 +155,11 @@ def test_surface_crack_fine_against_newman_raju(ac, at):
     # 10 <= phi <= 90 degrees, improving under refinement, domains within 1 %).
     # Reached: deepest point within 3 % in every case (measured -2.4 %...+1.4 %); 10-90 deg
     # within 5 % for a/c = 0.5 and 1.0. NOT reached for a/c = 0.2 below 30 degrees: FEM is
-    # 5-7 % under Newman-Raju there and stays so under refinement, while the same machinery
-    # matches the exact embedded ellipse of the same a/c within 1.2 % (test below), so the
-    # achieved tolerance 8 % is kept for a/c = 0.2, phi < 30 deg (docs/fracture-fem.md).
+    # 5-7 % under Newman-Raju there and converges to about -5 % (/10 -> /15 -> /20), while the
+    # same machinery matches the exact embedded ellipse of the same a/c within 1.2 % (test
+    # below) and a crack-opening extrapolation of the same field shows the same near-surface
+    # shape; no discretisation/method cause was found (diagnosis in docs/fracture-fem.md), so
+    # the achieved tolerance 8 % is kept for a/c = 0.2, phi < 30 deg.
     # "Improving": K_I at the deepest point rises under refinement (convergence from below,
     # 0.2 % slack for the element-scale noise of two different unstructured meshes).
     r10, e10 = _surface(ac, at, 1 / 10)
