@@ -425,9 +425,16 @@ def _stress_section(page, comps, cycle, mesh_size, stress_steps, out, crack, pro
     page.figure(paths["contour"], "Von Mises stress on the dipper at the peak instant (like Diss. Figures 5.17, 7.3, 7.4).")
     page.section("Stress per component")
     rows = res.summary_rows()
-    page.table(["component", "max von Mises [MPa]", "time of max [s]", "p25 [MPa]", "p50 [MPa]", "p75 [MPa]", "max/yield"],
-               [[r["component"], r["max_von_mises_mpa"], r["time_of_max_s"], r["p25_mpa"], r["p50_mpa"], r["p75_mpa"], r["yield_ratio"]]
+    page.table(["component", "max von Mises [MPa]", "time of max [s]", "p25 [MPa]", "p50 [MPa]", "p75 [MPa]", "max/yield",
+                "membrane + bending max [MPa]"],
+               [[r["component"], r["max_von_mises_mpa"], r["time_of_max_s"], r["p25_mpa"], r["p50_mpa"], r["p75_mpa"], r["yield_ratio"],
+                 r["max_linearized_mpa"]]  # NaN (solid blocks) prints as n/a
                 for r in rows])
+    page.p(
+        "Raw maxima include the re-entrant corners of the plate junctions, which have no mesh-independent "
+        "limit; the membrane + bending column is the stress linearized through each plate's thickness "
+        "(ASME VIII-2 Annex 5-A), which converges under mesh refinement (docs/stress.md)."
+    )
     stats = []
     for r in rows:
         q1, med, q3 = r["p25_mpa"], r["p50_mpa"], r["p75_mpa"]

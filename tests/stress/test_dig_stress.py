@@ -123,8 +123,10 @@ def test_steps_selection_and_outputs(small_dipper_model, tmp_path):
     import pandas as pd
 
     summ = pd.read_csv(paths["summary"])
+    # the columns, then the linearized (membrane + bending) plate peak
     assert list(summ.columns) == ["component", "max_von_mises_mpa", "time_of_max_s", "p25_mpa",
-                                  "p50_mpa", "p75_mpa", "yield_ratio"]
+                                  "p50_mpa", "p75_mpa", "yield_ratio", "max_linearized_mpa"]
+    assert summ.set_index("component").max_linearized_mpa.isna().to_dict()["teeth"]
     assert set(summ.component) >= {"side_wall_left", "bottom_plate", "teeth", "dipper"}
     assert (summ.p25_mpa <= summ.p50_mpa).all() and (summ.p50_mpa <= summ.p75_mpa).all()
     assert (summ.p75_mpa <= summ.max_von_mises_mpa + 1e-9).all()

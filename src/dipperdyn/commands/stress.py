@@ -64,9 +64,11 @@ def run(args: argparse.Namespace) -> int:
     paths = res.write(args.out, plots=not args.no_plots, title=title)
     print(f"{title}: {model.n_dof} DOFs ({model.model.solver}), {len(res.t)} steps")
     for row in res.summary_rows():
+        lin = row["max_linearized_mpa"]
+        lin_txt = "" if lin != lin else f"; membrane+bending {lin:.2f} MPa"  # NaN: not a plate
         print(f"  {row['component']:>16}: max {row['max_von_mises_mpa']:8.2f} MPa at "
               f"{row['time_of_max_s']:.2f} s (median {row['p50_mpa']:.2f} MPa, "
-              f"{100 * row['yield_ratio']:.0f} % of yield)")
+              f"{100 * row['yield_ratio']:.0f} % of yield{lin_txt})")
     t = res.timings
     print("  timings [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in t.items()))
     print(f"wrote {', '.join(str(p) for p in paths.values())}")

@@ -358,6 +358,7 @@ class DipperStressModel:
         for c in comps:
             allv = np.concatenate(samples[c], axis=0).ravel()
             pct[c] = tuple(float(v) for v in np.percentile(allv, [0, 25, 50, 75, 100]))
+        lin = self.linearized_history(C)
         t_sup = time.perf_counter() - t0
         applied_f = C @ self.unit_force
         applied_m = C @ self.unit_moment
@@ -373,7 +374,26 @@ class DipperStressModel:
             applied_force=applied_f, applied_moment=applied_m,
             reaction_force=react_f, reaction_moment=react_m, peak_step=peak,
             yield_strength=self.steel.yield_strength, model=self, timings=timings,
+            max_linearized=lin,
         )
+
+    def classification_lines(self):
+        """Stress classification lines of the plates, with linearized unit-case stresses
+        (computed once; :mod:`dipperdyn.stress.linearization`)."""
+        if not hasattr(self, "_lines"):
+            from .linearization import classification_lines
+
+            self._lines = classification_lines(self)
+        return self._lines
+
+    def linearized_history(self, C: np.ndarray) -> dict[str, np.ndarray]:
+        """Largest linearized (membrane + bending) von Mises [Pa] per plate for each step row of
+        ``C``, and ``"plates"``: the largest over all plates."""
+        out = {}
+        for comp, lines in self.classification_lines().items():
+            out[comp] = lines.von_mises(C).max(axis=1) if len(lines.positions) else np.zeros(len(C))
+        out["plates"] = np.max(np.stack(list(out.values())), axis=0)
+        return out
 
     def probe(self, C_row: np.ndarray, points) -> np.ndarray:
         """Von Mises [Pa] at the quadrature point nearest each probe point (k, 3), one step."""
@@ -431,6 +451,10 @@ class DigStressResult:
             tip frame, moments about the tip-frame origin (lip edge, x4 = y4 = z4 = 0);
             applied + reaction = 0 to solver precision.
         peak_step: row of the largest ``dipper`` stress.
+        max_linearized: plate (and ``"plates"``, all plates) -> (n,) [Pa] largest von Mises of
+            the linearized (membrane + bending) stress on the plate's stress classification
+            lines (:mod:`dipperdyn.stress.linearization`): the mesh-converging measure; the raw
+            maxima include the corner singularities.
     """
 
     t: np.ndarray
@@ -448,6 +472,7 @@ class DigStressResult:
     yield_strength: float
     model: DipperStressModel = field(repr=False)
     timings: dict = field(default_factory=dict)
+    max_linearized: dict = field(default_factory=dict)
 
     def summary_rows(self) -> list[dict]:
         rows = []
@@ -455,11 +480,15 @@ class DigStressResult:
             i = int(np.argmax(self.max_von_mises[:, j]))
             mx = float(self.max_von_mises[i, j])
             _, p25, p50, p75, _ = self.percentiles[c]
-            rows.append({
+            row = {
                 "component": c, "max_von_mises_mpa": mx / 1e6, "time_of_max_s": float(self.t[i]),
                 "p25_mpa": p25 / 1e6, "p50_mpa": p50 / 1e6, "p75_mpa": p75 / 1e6,
                 "yield_ratio": mx / self.yield_strength,
-            })
+            }
+            lin = self.max_linearized.get("plates" if c == "dipper" else c)
+            # linearized (membrane + bending) peak: plates only; "dipper" -> over all plates
+            row["max_linearized_mpa"] = float(lin.max()) / 1e6 if lin is not None else float("nan")
+            rows.append(row)
         return rows
 
     def summary_dataframe(self):
@@ -473,6 +502,8 @@ class DigStressResult:
         d = {"t": self.t}
         for j, c in enumerate(self.components):
             d[f"{c}_max_von_mises_mpa"] = self.max_von_mises[:, j] / 1e6
+        for c, v in self.max_linearized.items():
+            d[f"{c}_max_linearized_mpa"] = v / 1e6
         return pd.DataFrame(d)
 
     def reactions_dataframe(self):
