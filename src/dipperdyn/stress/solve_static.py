@@ -38,6 +38,11 @@ __all__ = [
     "von_mises",
     "VOIGT_ORDER",
     "sfepy_cell_types",
+    "choose_solver",
+    "direct_memory_estimate",
+    "available_memory",
+    "DIRECT_LIMIT",
+    "AMG_RTOL",
 ]
 
 log = logging.getLogger(__name__)
@@ -59,14 +64,71 @@ Vector = Sequence[float] | np.ndarray
 FieldFunc = Callable[[np.ndarray], np.ndarray]
 """A callable ``f(coords (n, 3)) -> (n, 3)`` (traction [Pa] or body force [N/m³])."""
 
-DIRECT_LIMIT = 1_000_000
-"""``solver="auto"`` uses the direct solver (PyPardiso) up to this many free DOFs, AMG-CG above.
-Measured on a 2-core machine: PyPardiso (SPD) factorizes the 361k free DOFs of the default dipper
-mesh (order-2 hexahedra) in 70-83 s and re-uses the factorization for every further load case.
-AMG-CG converges on solid bodies (32 iterations on a slender cantilever) and on quadratic
-tetrahedra (39 s / 94 s at 212k / 500k DOFs in an earlier trial), but did not converge on the
-thin-plate dipper meshes (order-2 hexahedra, aspect ratios up to ~9), so it is used only above
-this size, where a direct factorization would not fit in memory, or on request."""
+DIRECT_LIMIT = 2_000_000
+"""``solver="auto"`` never uses the direct solver above this many free DOFs (and not below it
+either when the factor would not fit in memory, see :func:`direct_memory_estimate`)."""
+
+DIRECT_MEMORY_FRACTION = 0.5
+"""``solver="auto"`` uses PyPardiso only if its estimated factor memory is below this fraction of
+the memory available now (``psutil.virtual_memory().available`` or ``MemAvailable`` of
+``/proc/meminfo``): the rest is left for the assembled matrix, the unit solutions, their stresses
+and other processes."""
+
+# PyPardiso (MKL, SPD) memory for factorization + solution, iparm(17), measured on the dipper
+# meshes of order-2 hexahedra (h = 0.4 / 0.25 / 0.2 / 0.16 / 0.12 m): 54 000 / 118 122 /
+# 158 904 / 205 932 / 349 332 free DOFs -> 238 / 613 / 863 / 1175 / 2182 MB; the power law
+# a * n**b below fits all five within 1 % (6-6.3 kB per DOF at 200-350k DOFs).
+_PARDISO_FIT = (582.65, 1.1863)
+
+
+def direct_memory_estimate(n_free: int, desc: str = "3_8", order: int = 2) -> float:
+    """Estimated memory [bytes] of a PyPardiso factorization of ``n_free`` free DOFs.
+
+    A power law ``a * n_free**b`` fitted to factorizations of the dipper meshes (order-2
+    hexahedra, three layers through the plates); other element types and orders use the same
+    law scaled by their number of coupled DOFs per row relative to order-2 hexahedra (a rough
+    estimate, only used to choose the solver).
+
+    Args:
+        n_free: number of free (unconstrained) DOFs.
+        desc: SfePy cell descriptor (``"3_8"`` hexahedra, ``"3_4"`` tetrahedra).
+        order: approximation order of the field.
+
+    Returns:
+        Estimated bytes of the factor plus PARDISO's solve workspace.
+    """
+    a, b = _PARDISO_FIT
+    # coupled nodes per row: hexahedra (2p+1)^3; tetrahedra assumed a third of that (not measured)
+    width = (2 * order + 1) ** 3 if desc == "3_8" else (2 * order + 1) ** 3 / 3.0
+    return float(a * n_free**b * (width / 125.0) ** 0.5)
+
+
+def available_memory() -> float:
+    """Memory [bytes] available to new allocations now (psutil, else ``/proc/meminfo``)."""
+    try:
+        import psutil
+
+        return float(psutil.virtual_memory().available)
+    except ImportError:  # pragma: no cover - psutil is a dependency of the test environment
+        pass
+    try:  # pragma: no cover
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:  # pragma: no cover
+        pass
+    return float("inf")  # pragma: no cover - unknown: do not veto the direct solver
+
+
+def choose_solver(n_free: int, desc: str = "3_8", order: int = 2) -> str:
+    """The solver ``solver="auto"`` picks: ``"direct"`` if at most :data:`DIRECT_LIMIT` free DOFs
+    and :func:`direct_memory_estimate` below :data:`DIRECT_MEMORY_FRACTION` of
+    :func:`available_memory`, else ``"amg"``."""
+    if n_free > DIRECT_LIMIT:
+        return "amg"
+    need = direct_memory_estimate(n_free, desc, order)
+    return "direct" if need <= DIRECT_MEMORY_FRACTION * available_memory() else "amg"
 
 
 def sfepy_cell_types() -> dict[str, str]:
@@ -238,6 +300,310 @@ def _parse_fixed(fixed) -> dict[str, np.ndarray]:
     return out
 
 
+# ------------------------------------------------------------------------------------------
+# Iterative solver: CG with a two-level "thickness-column" aggregation preconditioner
+# ------------------------------------------------------------------------------------------
+AMG_RTOL = 1e-8
+"""Default relative residual ``||f - K u|| / ||f||`` of the iterative solver. The direct solver
+itself leaves ~1e-9 on the thin-plate dipper (cond(K) ~ 1e9 after diagonal scaling), so 1e-10 is
+below round-off; at 1e-8 the displacements agree with PyPardiso to ~1e-8 and the peak von Mises
+stress to ~1e-7 relative (measured, see docs/stress.md)."""
+
+AMG_THIN_RATIO = 0.5
+"""A hexahedron is *thin* along a local axis when its mean edge length along that axis is at most
+this fraction of its longest axis (the dipper's plates: 25-33 mm through the thickness against
+0.12-0.4 m in-plane)."""
+
+
+def _hex_axis_lengths(cell_dofs: np.ndarray, ref: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """(n_cell, 3) mean edge length [m] of each hexahedron along its three reference axes."""
+    corner = np.nonzero(np.all((ref == 0.0) | (ref == 1.0), axis=1))[0]
+    rc = ref[corner]
+    out = np.zeros((len(cell_dofs), 3))
+    for k in range(3):
+        lo = corner[rc[:, k] == 0.0]
+        hi = []
+        for i in lo:  # the corner across axis k from corner i
+            tgt = ref[i].copy()
+            tgt[k] = 1.0
+            hi.append(corner[np.nonzero(np.all(rc == tgt, axis=1))[0][0]])
+        d = coords[cell_dofs[:, hi]] - coords[cell_dofs[:, lo]]
+        out[:, k] = np.linalg.norm(d, axis=2).mean(1)
+    return out
+
+
+def _lattice_pairs(ref: np.ndarray, order: int, axis: int) -> np.ndarray:
+    """(m, 2) local node pairs of a Lagrange hexahedron adjacent along reference ``axis``."""
+    rk = np.rint(ref * order).astype(int)
+    pairs = []
+    for i in range(len(rk)):
+        tgt = rk[i].copy()
+        tgt[axis] += 1
+        j = np.nonzero(np.all(rk == tgt, axis=1))[0]
+        if len(j):
+            pairs.append((i, j[0]))
+    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def hex_column_aggregates(
+    cell_dofs: np.ndarray,
+    ref: np.ndarray,
+    coords: np.ndarray,
+    order: int,
+    thin_ratio: float = AMG_THIN_RATIO,
+) -> np.ndarray:
+    """Aggregate of every field node of a hexahedral Lagrange mesh (n_nod,) int.
+
+    Nodes aligned through the thickness of thin cells (see :data:`AMG_THIN_RATIO`) are joined
+    across all layers into one *column*: its rigid motions (5 or 6 independent ones) are the
+    coarse DOFs, so the coarse space is a Reissner-Mindlin shell with the in-plane resolution of
+    the fine mesh (it does not lock in bending). Nodes of thick (solid) regions are grouped by
+    pyamg's standard aggregation on the graph of lattice neighbours (a node and its up to six
+    nearest nodes).
+
+    Args:
+        cell_dofs: (n_cell, n_ep) field-node connectivity.
+        ref: (n_ep, 3) reference coordinates of the cell's nodes in [0, 1]^3.
+        coords: (n_nod, 3) field node positions [m].
+        order: Lagrange order of the field.
+        thin_ratio: see :data:`AMG_THIN_RATIO`.
+
+    Returns:
+        Aggregate index of each node, 0 .. n_agg - 1.
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(coords)
+    lengths = _hex_axis_lengths(cell_dofs, ref, coords)
+    thin = lengths <= thin_ratio * lengths.max(1, keepdims=True)
+    ei, ej = [], []
+    for k in range(3):
+        cells = np.nonzero(thin[:, k])[0]
+        pr = _lattice_pairs(ref, order, k)
+        if len(cells) and len(pr):
+            ei.append(cell_dofs[np.ix_(cells, pr[:, 0])].ravel())
+            ej.append(cell_dofs[np.ix_(cells, pr[:, 1])].ravel())
+    if ei:
+        ii, jj = np.concatenate(ei), np.concatenate(ej)
+        g = sps.coo_matrix((np.ones(len(ii)), (ii, jj)), shape=(n, n))
+        _, agg = connected_components(g, directed=False)
+    else:
+        agg = np.arange(n)
+    size = np.bincount(agg, minlength=agg.max() + 1)
+    single = size[agg] == 1
+    if np.any(single):
+        from pyamg.aggregation import standard_aggregation
+
+        ei, ej = [], []
+        for k in range(3):
+            pr = _lattice_pairs(ref, order, k)
+            a, b = cell_dofs[:, pr[:, 0]].ravel(), cell_dofs[:, pr[:, 1]].ravel()
+            keep = single[a] & single[b]
+            ei.append(a[keep])
+            ej.append(b[keep])
+        sidx = np.nonzero(single)[0]
+        loc = np.full(n, -1)
+        loc[sidx] = np.arange(len(sidx))
+        ii, jj = loc[np.concatenate(ei)], loc[np.concatenate(ej)]
+        ns = len(sidx)
+        c = sps.coo_matrix((np.ones(len(ii)), (ii, jj)), shape=(ns, ns)).tocsr()
+        c = ((c + c.T + sps.eye(ns)) > 0).astype(float).tocsr()
+        aggop, _ = standard_aggregation(c)
+        aggop = aggop.tocsr()
+        sub = np.full(ns, -1)
+        rows = np.repeat(np.arange(ns), np.diff(aggop.indptr))
+        sub[rows] = aggop.indices
+        lone = sub < 0  # nodes the standard aggregation left alone keep their own aggregate
+        sub[lone] = aggop.shape[1] + np.arange(lone.sum())
+        base = agg.max() + 1
+        agg = agg.copy()
+        agg[sidx] = base + sub
+    _, agg = np.unique(agg, return_inverse=True)
+    return agg.astype(np.int64)
+
+
+def rigid_body_prolongator(
+    agg: np.ndarray, free: np.ndarray, coords: np.ndarray, rank_tol: float = 1e-3
+) -> sps.csr_matrix:
+    """Tentative prolongator (n_free, n_coarse) of piecewise rigid motions of the aggregates.
+
+    Each aggregate's six rigid-body modes (translations and rotations about its centroid,
+    lengths scaled by its size), restricted to its free DOFs, are orthonormalized by an SVD;
+    singular values below ``rank_tol`` times the largest are dropped (a straight column of nodes
+    has no drilling rotation, a single node only translations), so the columns are orthonormal.
+
+    Args:
+        agg: aggregate of each field node (n_nod,).
+        free: indices of the free DOFs (3 * node + component).
+        coords: (n_nod, 3) node positions [m].
+        rank_tol: relative singular-value cut-off.
+    """
+    node, comp = free // 3, free % 3
+    a = agg[node]
+    ua, a = np.unique(a, return_inverse=True)
+    na = len(ua)
+    cnt = np.bincount(a, minlength=na).astype(float)
+    cen = np.zeros((na, 3))
+    np.add.at(cen, a, coords[node])
+    cen /= cnt[:, None]
+    r = coords[node] - cen[a]
+    ext = np.zeros(na)
+    np.maximum.at(ext, a, np.abs(r).max(1))
+    r = r / np.where(ext > 0, ext, 1.0)[a][:, None]
+    m = len(free)
+    Bl = np.zeros((m, 6))
+    Bl[np.arange(m), comp] = 1.0
+    for k in range(3):  # rotation about axis k: w x r
+        w = np.zeros(3)
+        w[k] = 1.0
+        Bl[:, 3 + k] = np.cross(w, r)[np.arange(m), comp]
+    order = np.argsort(a, kind="stable")
+    start = np.r_[0, np.cumsum(np.bincount(a, minlength=na))]
+    rows, cols, vals = [], [], []
+    ncol = np.zeros(na, dtype=np.int64)
+    sizes = np.diff(start)
+    for sz in np.unique(sizes):  # batched SVDs of the aggregates of one size
+        ids = np.nonzero(sizes == sz)[0]
+        idx = order[start[ids][:, None] + np.arange(sz)[None, :]]  # (g, sz)
+        u, sv, _ = np.linalg.svd(Bl[idx], full_matrices=False)  # u (g, sz, q)
+        keep = sv > rank_tol * sv[:, :1]
+        ncol[ids] = keep.sum(1)
+        rows.append((idx, u, keep, ids))
+    off = np.r_[0, np.cumsum(ncol)]
+    ri, ci, vv = [], [], []
+    for idx, u, keep, ids in rows:
+        g, sz, q = u.shape
+        colnum = off[ids][:, None] + np.cumsum(keep, axis=1) - 1  # (g, q)
+        rr = np.broadcast_to(idx[:, :, None], (g, sz, q))
+        cc = np.broadcast_to(colnum[:, None, :], (g, sz, q))
+        kk = np.broadcast_to(keep[:, None, :], (g, sz, q))
+        ri.append(rr[kk])
+        ci.append(cc[kk])
+        vv.append(u[kk])
+    T = sps.csr_matrix(
+        (np.concatenate(vv), (np.concatenate(ri), np.concatenate(ci))), shape=(m, int(off[-1]))
+    )
+    T.sort_indices()
+    return T
+
+
+class TwoLevelPreconditioner:
+    """Symmetric two-level preconditioner: Gauss-Seidel smoothing + coarse rigid-aggregate solve.
+
+    ``M r``: ``sweeps`` forward Gauss-Seidel sweeps from zero, a coarse correction
+    ``T (T^T K T)^-1 T^T`` of the residual, ``sweeps`` backward sweeps (so ``M`` is symmetric and,
+    with CG, gives an SPD preconditioner). The coarse matrix is factorized once (PyPardiso, SPD;
+    SciPy SuperLU if PyPardiso is missing).
+
+    Args:
+        K: (n, n) SPD free-DOF stiffness, CSR with sorted indices.
+        T: (n, n_c) tentative prolongator (:func:`rigid_body_prolongator`).
+        sweeps: Gauss-Seidel sweeps before and after the coarse correction.
+    """
+
+    def __init__(self, K: sps.csr_matrix, T: sps.csr_matrix, sweeps: int = 2) -> None:
+        self.K, self.T, self.sweeps = K, T, int(sweeps)
+        self.TT = T.T.tocsr()
+        Ac = (self.TT @ K @ T).tocsr()
+        Ac = 0.5 * (Ac + Ac.T)
+        Ac.sort_indices()
+        self.n_coarse = Ac.shape[0]
+        self.coarse_nnz = Ac.nnz
+        try:
+            import pypardiso
+
+            ps = pypardiso.PyPardisoSolver(mtype=2)
+            U = sps.triu(Ac, format="csr")
+            U.sort_indices()
+            ps.factorize(U)
+            self._coarse = ("pardiso", ps, U)
+            self.coarse_memory = float(ps.get_iparm(17)) * 1024.0
+        except ImportError:  # pragma: no cover - pypardiso is a stress extra
+            from scipy.sparse.linalg import splu
+
+            lu = splu(Ac.tocsc())
+            self._coarse = ("superlu", lu, None)
+            self.coarse_memory = float((lu.L.nnz + lu.U.nnz) * 12)
+
+    def coarse_solve(self, rc: np.ndarray) -> np.ndarray:
+        kind, obj, U = self._coarse
+        if kind == "pardiso":
+            return np.asarray(obj.solve(U, rc)).reshape(rc.shape)
+        return obj.solve(rc)
+
+    def __call__(self, R: np.ndarray) -> np.ndarray:
+        """Apply ``M`` to residuals ``R`` (n, k)."""
+        from pyamg.relaxation.relaxation import gauss_seidel
+
+        Z = np.zeros_like(R)
+        for j in range(R.shape[1]):
+            z, r = np.zeros(R.shape[0]), np.ascontiguousarray(R[:, j])
+            gauss_seidel(self.K, z, r, iterations=self.sweeps, sweep="forward")
+            Z[:, j] = z
+        Z += self.T @ self.coarse_solve(np.asfortranarray(self.TT @ (R - self.K @ Z)))
+        for j in range(R.shape[1]):
+            z, r = np.ascontiguousarray(Z[:, j]), np.ascontiguousarray(R[:, j])
+            gauss_seidel(self.K, z, r, iterations=self.sweeps, sweep="backward")
+            Z[:, j] = z
+        return Z
+
+
+def block_pcg(
+    K: sps.csr_matrix,
+    B: np.ndarray,
+    prec: Callable[[np.ndarray], np.ndarray],
+    rtol: float | np.ndarray,
+    maxiter: int,
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Preconditioned CG on every column of ``B`` (n, k) at once (one block product per step).
+
+    Each column runs its own CG recurrence; a column stops when its residual
+    ``||b - K x|| <= rtol ||b||``.
+
+    Returns:
+        X (n, k), iterations per column (k,), residual history (one (k,) array of relative
+        residuals per iteration).
+    """
+    n, k = B.shape
+    rtol = np.broadcast_to(np.asarray(rtol, dtype=float), (k,))
+    X = np.zeros((n, k))
+    nb = np.linalg.norm(B, axis=0)
+    nb[nb == 0] = 1.0
+    Rm = B.copy()
+    its = np.zeros(k, dtype=np.int64)
+    active = np.linalg.norm(Rm, axis=0) > rtol * nb
+    hist: list[np.ndarray] = []
+    if not np.any(active):
+        return X, its, hist
+    Z = np.zeros((n, k))
+    P = np.zeros((n, k))
+    rz = np.zeros(k)
+    a = np.nonzero(active)[0]
+    Z[:, a] = prec(Rm[:, a])
+    P[:, a] = Z[:, a]
+    rz[a] = np.einsum("ij,ij->j", Rm[:, a], Z[:, a])
+    for _ in range(maxiter):
+        a = np.nonzero(active)[0]
+        if not len(a):
+            break
+        AP = K @ P[:, a]
+        alpha = rz[a] / np.einsum("ij,ij->j", P[:, a], AP)
+        X[:, a] += alpha * P[:, a]
+        Rm[:, a] -= alpha * AP
+        its[a] += 1
+        rel = np.linalg.norm(Rm, axis=0) / nb
+        hist.append(rel.copy())
+        active = active & (rel > rtol)
+        a = np.nonzero(active)[0]
+        if not len(a):
+            break
+        Za = prec(Rm[:, a])
+        rzn = np.einsum("ij,ij->j", Rm[:, a], Za)
+        P[:, a] = Za + (rzn / rz[a]) * P[:, a]
+        rz[a] = rzn
+    return X, its, hist
+
+
 class StaticModel:
     """Assembled linear-elastic model on one mesh: factorize once, solve many load cases.
 
@@ -250,9 +616,15 @@ class StaticModel:
             plane / roller supports).
         order: Lagrange order of the displacement field (2 by default).
         solver: ``"direct"`` (PyPardiso; SciPy SuperLU if PyPardiso is missing), ``"amg"``
-            (pyamg smoothed aggregation preconditioned CG with rigid-body near-null space) or
-            ``"auto"`` (direct up to :data:`DIRECT_LIMIT` free DOFs, AMG above).
-        rtol: relative residual tolerance of the iterative solver.
+            (CG preconditioned by a two-level aggregation method: Gauss-Seidel smoothing and a
+            coarse space of the rigid motions of thickness columns, see
+            :func:`hex_column_aggregates`; on tetrahedra pyamg smoothed aggregation with the
+            rigid-body modes) or ``"auto"`` (:func:`choose_solver`: direct if the estimated
+            PyPardiso memory fits, AMG otherwise).
+        rtol: relative residual ``||f - K u|| / ||f||`` of the iterative solver
+            (:data:`AMG_RTOL`).
+        amg_maxiter: CG iteration limit per right-hand side (then :class:`SolverError`).
+        amg_sweeps: Gauss-Seidel sweeps before and after each coarse correction.
         progress: show tqdm progress bars.
 
     Post-processing data for other modules (e.g. J-integrals): :attr:`dof_coords` (n_nod, 3)
@@ -270,9 +642,11 @@ class StaticModel:
         fixed: str | Sequence[str],
         order: int = 2,
         solver: str = "auto",
-        rtol: float = 1e-10,
+        rtol: float = AMG_RTOL,
         progress: bool = False,
         quadrature_order: int | None = None,
+        amg_maxiter: int = 1000,
+        amg_sweeps: int = 2,
     ) -> None:
         _sfepy()
         from sfepy.discrete import FieldVariable, Integral, Integrals, Material, Problem
@@ -292,6 +666,7 @@ class StaticModel:
                 f"solve_static: solver must be 'auto', 'direct', 'amg' or 'superlu', got {solver!r}"
             )
         self.E, self.nu, self.order, self.rtol, self.progress = float(E), float(nu), order, rtol, progress
+        self.amg_maxiter, self.amg_sweeps = int(amg_maxiter), int(amg_sweeps)
         self.mesh = mesh
         timings: dict[str, float] = {}
         t0 = time.perf_counter()
@@ -359,6 +734,7 @@ class StaticModel:
         self.n_dof = 3 * fld.n_nod
         self.dof_coords = np.asarray(fld.get_coor(), dtype=float).copy()
         self.cell_dofs = np.asarray(fld.econn).copy()
+        self._ref_coords = np.asarray(fld.poly_space.node_coors, dtype=float).copy()
         qo = quadrature_order if quadrature_order is not None else 2 * order
         self._integral = Integral("i", order=qo)
         self._integrals = Integrals([self._integral])
@@ -396,7 +772,7 @@ class StaticModel:
         self._free = np.nonzero(~is_fixed)[0]
         self.n_free = len(self._free)
         if solver == "auto":
-            solver = "direct" if self.n_free <= DIRECT_LIMIT else "amg"
+            solver = choose_solver(self.n_free, self.desc, order)
         self.solver = solver
         self._factor = None
         self.timings = timings
@@ -543,6 +919,22 @@ class StaticModel:
         B = B.reshape(3 * n, 6)
         return B[self._free] if free_only else B
 
+    def _two_level(self, Kff: sps.csr_matrix) -> TwoLevelPreconditioner:
+        """Thickness-column aggregates -> rigid-motion prolongator -> two-level preconditioner."""
+        t0 = time.perf_counter()
+        agg = hex_column_aggregates(self.cell_dofs, self._ref_coords, self.dof_coords, self.order)
+        T = rigid_body_prolongator(agg, self._free, self.dof_coords)
+        t1 = time.perf_counter()
+        prec = TwoLevelPreconditioner(Kff, T, sweeps=self.amg_sweeps)
+        t2 = time.perf_counter()
+        self.amg_info = {
+            "aggregates": int(agg.max() + 1), "coarse_dofs": prec.n_coarse,
+            "coarse_nnz": prec.coarse_nnz, "coarse_memory": prec.coarse_memory,
+            "t_aggregate": t1 - t0, "t_coarse": t2 - t1,
+        }
+        log.info("two-level AMG: %d free DOFs -> %d coarse DOFs", self.n_free, prec.n_coarse)
+        return prec
+
     def factorize(self) -> None:
         """Factorize (direct) or build the AMG hierarchy (iterative) of the free-DOF matrix."""
         if self._factor is not None:
@@ -566,18 +958,18 @@ class StaticModel:
             from scipy.sparse.linalg import splu
 
             self._factor = ("superlu", splu(Kff.tocsc()), None)
+        elif self.desc == "3_8":
+            self._factor = ("amg2", self._two_level(Kff), None)
         else:
             import pyamg
 
             B = self.rigid_body_modes(free_only=True)
-            # scale rotations for conditioning
             fr = self._free
             whole_nodes = len(fr) % 3 == 0 and np.all(fr.reshape(-1, 3) % 3 == np.arange(3))
             A = Kff.tobsr(blocksize=(3, 3)) if whole_nodes else Kff
-            # Rigid-body modes as near-null space B are what makes SA converge on elasticity;
-            # pyamg's defaults (B = ones) stall. Jacobi prolongation smoothing and symmetric
-            # Gauss-Seidel: 32 CG iterations to 1e-10 on a slender order-2 cantilever (19k DOFs);
-            # energy-minimising prolongation was 10x slower overall in the same trial.
+            # Tetrahedra: pyamg smoothed aggregation with the rigid-body modes as near-null
+            # space B (pyamg's default B = ones stalls); Jacobi prolongation smoothing, symmetric
+            # Gauss-Seidel. Converged on P2 tetrahedra (39 s / 94 s at 212k / 500k DOFs).
             ml = pyamg.smoothed_aggregation_solver(
                 A, B=B, symmetry="symmetric", strength=("symmetric", {"theta": 0.0}),
                 max_coarse=500, coarse_solver="splu", keep=False,
@@ -599,6 +991,8 @@ class StaticModel:
             Xf = Xf.reshape(Ff.shape)
         elif kind == "superlu":
             Xf = obj.solve(Ff)
+        elif kind == "amg2":
+            Xf = self._solve_two_level(obj, Ff)
         else:
             Xf = np.zeros_like(Ff)
             it = range(Ff.shape[1])
@@ -611,13 +1005,13 @@ class StaticModel:
                 b = np.ascontiguousarray(Ff[:, j])
                 if not np.any(b):
                     continue
-                x = obj.solve(b, tol=self.rtol, accel="cg", maxiter=500, residuals=res)
+                x = obj.solve(b, tol=self.rtol, accel="cg", maxiter=self.amg_maxiter,
+                              residuals=res)
                 rel = np.linalg.norm(b - self._Kff @ x) / np.linalg.norm(b)
                 if not np.isfinite(rel) or rel > max(1e3 * self.rtol, 1e-6):
                     raise SolverError(
                         f"solve_static: AMG-CG did not converge (relative residual {rel:.2e} after "
-                        f"{len(res)} iterations, {self.n_free} free DOFs); thin-plate meshes of "
-                        "order-2 hexahedra defeat smoothed aggregation: use solver='direct'"
+                        f"{len(res)} iterations, {self.n_free} free DOFs): use solver='direct'"
                     )
                 Xf[:, j] = x
         self.timings["solve"] = self.timings.get("solve", 0.0) + time.perf_counter() - t0
@@ -627,6 +1021,48 @@ class StaticModel:
         X = np.zeros_like(F2)
         X[self._free] = Xf
         return X[:, 0] if one else X
+
+    def _solve_two_level(self, prec: TwoLevelPreconditioner, Ff: np.ndarray) -> np.ndarray:
+        """Block PCG with the two-level preconditioner; raises SolverError if not converged."""
+        ctx = None
+        try:  # one BLAS/MKL thread: the coarse solves are small, spinning threads cost more
+            from threadpoolctl import threadpool_limits
+
+            ctx = threadpool_limits(limits=1)
+        except ImportError:  # pragma: no cover
+            pass
+        try:
+            X, its, hist = block_pcg(self._Kff, Ff, prec, self.rtol, self.amg_maxiter)
+            # the CG recurrence residual drifts from the true one near round-off (cond(K) ~ 1e9
+            # on thin plates): one restart from the true residual (iterative refinement)
+            nb = np.linalg.norm(Ff, axis=0)
+            R = Ff - self._Kff @ X
+            redo = np.nonzero(np.linalg.norm(R, axis=0) > self.rtol * nb)[0]
+            if len(redo):
+                dX, its2, hist2 = block_pcg(self._Kff, R[:, redo], prec,
+                                            self.rtol * nb[redo] / np.linalg.norm(R[:, redo], axis=0),
+                                            self.amg_maxiter)
+                X[:, redo] += dX
+                its[redo] += its2
+                hist = hist + hist2
+        finally:
+            if ctx is not None:
+                ctx.unregister() if hasattr(ctx, "unregister") else ctx.__exit__(None, None, None)
+        nb = np.linalg.norm(Ff, axis=0)
+        rel = np.linalg.norm(Ff - self._Kff @ X, axis=0) / np.where(nb > 0, nb, 1.0)
+        self.amg_info = dict(getattr(self, "amg_info", {}))
+        self.amg_info["iterations"] = self.amg_info.get("iterations", []) + its.tolist()
+        self.amg_info["residual"] = self.amg_info.get("residual", []) + rel.tolist()
+        self.amg_history = hist
+        bad = ~np.isfinite(rel) | (rel > 10.0 * self.rtol)
+        if np.any(bad):
+            j = int(np.argmax(np.where(np.isfinite(rel), rel, np.inf)))
+            raise SolverError(
+                f"solve_static: AMG-CG did not converge (relative residual {rel[j]:.2e} after "
+                f"{int(its[j])} iterations, {self.n_free} free DOFs, tolerance {self.rtol:.0e}); "
+                "use solver='direct' or raise amg_maxiter"
+            )
+        return X
 
     # --- post-processing ---------------------------------------------------------------------
     def nodal_displacement(self, dofs: np.ndarray) -> np.ndarray:
