@@ -3,6 +3,9 @@ per-step superposition vs re-solving every step, 301-step history. Writes
 docs/benchmarks/stress.md.
 
 Run: /tmp/venv/bin/python benchmarks/bench_stress.py [--mesh-size 0.12] [--amg]
+
+``--amg`` also builds the same model with ``solver="amg"`` (two-level thickness-column
+aggregation CG) and compares setup + the 14 unit solves, memory and accuracy with PyPardiso.
 """
 
 from __future__ import annotations
@@ -13,6 +16,55 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+
+def _compare_amg(dm, model, shovel, g) -> list[str]:
+    """Rebuild the dipper model with the AMG-CG solver; timings, memory, accuracy vs direct."""
+    from dipperdyn.stress.dig_stress import DipperStressModel, Steel
+    from dipperdyn.stress.solve_static import AMG_RTOL, direct_memory_estimate
+
+    sm = model.model
+    tm = model.timings
+    ps = sm._factor[1]
+    mem_direct = float(ps.get_iparm(17)) * 1024.0  # PARDISO: factor + solve memory [KB]
+    t0 = time.perf_counter()
+    am = DipperStressModel(dm, Steel(), body_density=shovel.params.dipper_mass / g.volume,
+                           solver="amg", progress=True)
+    t_all = time.perf_counter() - t0
+    ta = am.timings
+    info = am.model.amg_info
+    n, k = am.F.shape[0], am.F.shape[1]
+    mem_amg = info["memory"] + 6 * len(am.model._free) * k * 8.0
+    du = np.abs(am.U - model.U).max(0) / np.abs(model.U).max(0)
+    pk_d = np.array([sm.cell_stress_summary(model.U[:, j])[1].max() for j in range(k)])
+    pk_a = np.array([am.model.cell_stress_summary(am.U[:, j])[1].max() for j in range(k)])
+    its = np.array(info["iterations"])
+    res = np.array(info["residual"])
+    d_tot = tm["factorize"] + tm["unit_solves"]
+    a_tot = ta["factorize"] + ta["unit_solves"]
+    return [
+        f"{sm.n_free} free DOFs, {k} unit load cases, tolerance ||f - K u|| / ||f|| <= "
+        f"{AMG_RTOL:.0e}. AMG: {info['aggregates']} aggregates (thickness columns), "
+        f"{info['coarse_dofs']} coarse DOFs ({sm.n_free / info['coarse_dofs']:.1f}x fewer), "
+        f"CG iterations {its.min()}-{its.max()} (mean {its.mean():.0f}), final relative residual "
+        f"<= {res.max():.1e}.",
+        "",
+        "| | PyPardiso | AMG-CG | ratio AMG / direct |",
+        "| --- | --- | --- | --- |",
+        f"| setup: factorization / aggregates + coarse factorization [s] | {tm['factorize']:.1f} "
+        f"| {ta['factorize']:.1f} | {ta['factorize'] / tm['factorize']:.2f} |",
+        f"| {k} unit solves [s] | {tm['unit_solves']:.1f} | {ta['unit_solves']:.1f} | "
+        f"{ta['unit_solves'] / tm['unit_solves']:.1f} |",
+        f"| setup + solves [s] | {d_tot:.1f} | {a_tot:.1f} | {a_tot / d_tot:.1f} |",
+        f"| solver memory [MB] | {mem_direct / 1e6:.0f} (PARDISO iparm 17; estimate "
+        f"{direct_memory_estimate(sm.n_free) / 1e6:.0f}) | {mem_amg / 1e6:.0f} (coarse factor, "
+        f"prolongator, block inverse, CG blocks) | {mem_amg / mem_direct:.2f} |",
+        "",
+        f"Accuracy against PyPardiso over the {k} unit cases: displacement max |du| / max |u| "
+        f"<= {du.max():.1e}; peak von Mises relative difference <= "
+        f"{np.abs(pk_a / pk_d - 1).max():.1e}. Whole AMG model build (assembly, loads, setup, "
+        f"solves, stresses) {t_all:.0f} s.",
+    ]
 
 
 def main(argv=None):
@@ -58,21 +110,7 @@ def main(argv=None):
     t_super_step = t_hist / n_steps
     amg = None
     if args.amg:
-        from dipperdyn.stress.solve_static import StaticModel
-
-        from dipperdyn.errors import SolverError
-
-        m2 = StaticModel(dm.mesh, 230e9, 0.3, "handle_mount_face", solver="amg")
-        t0 = time.perf_counter()
-        m2.factorize()
-        t_setup = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        try:
-            m2.solve_dofs(model.F[:, 1])
-            amg = (t_setup, time.perf_counter() - t0, "")
-        except SolverError as exc:
-            amg = (t_setup, time.perf_counter() - t0, f" -- FAILED: {exc}")
-
+        amg = _compare_amg(dm, model, shovel, g)
     tm = model.timings
     lines = [
         "# Benchmark: dipper stress (SfePy order-2 hexahedra, PyPardiso, superposition)",
@@ -106,8 +144,7 @@ def main(argv=None):
         f"({t_total:.0f} s, {model.n_dof} DOFs).",
     ]
     if amg:
-        lines += ["", f"AMG-CG (pyamg SA, rigid-body modes): setup {amg[0]:.1f} s, one solve "
-                  f"{amg[1]:.1f} s (x14 unit cases = {14 * amg[1]:.0f} s){amg[2]}."]
+        lines += ["", "## AMG-CG against PyPardiso (same mesh, same run)", ""] + amg
     peak, tpk = res.peak("dipper")
     lines += ["", f"Peak dipper von Mises {peak / 1e6:.1f} MPa at {tpk:.2f} s (base material, C0 = 10).", ""]
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -487,23 +487,74 @@ def rigid_body_prolongator(
     return T
 
 
-class TwoLevelPreconditioner:
-    """Symmetric two-level preconditioner: Gauss-Seidel smoothing + coarse rigid-aggregate solve.
+AMG_OMEGA = 0.7
+"""Damping of the aggregate-block Jacobi smoother (0.6-0.8 gave 17-24 CG iterations on the
+dipper; Gauss-Seidel point smoothing needed ~60 and cost 5x more time)."""
 
-    ``M r``: ``sweeps`` forward Gauss-Seidel sweeps from zero, a coarse correction
-    ``T (T^T K T)^-1 T^T`` of the residual, ``sweeps`` backward sweeps (so ``M`` is symmetric and,
-    with CG, gives an SPD preconditioner). The coarse matrix is factorized once (PyPardiso, SPD;
-    SciPy SuperLU if PyPardiso is missing).
+
+def aggregate_block_inverse(K: sps.csr_matrix, a: np.ndarray) -> sps.csr_matrix:
+    """Block-diagonal inverse of ``K`` over the DOF groups ``a`` (aggregate of each free DOF).
+
+    Each aggregate's diagonal block (a thickness column: 20-30 DOFs) is inverted densely, so the
+    smoother solves the strong through-thickness coupling of thin plates exactly.
+    """
+    n = K.shape[0]
+    Kc = K.tocoo()
+    keep = a[Kc.row] == a[Kc.col]
+    Kb = sps.csr_matrix((Kc.data[keep], (Kc.row[keep], Kc.col[keep])), shape=K.shape)
+    order = np.argsort(a, kind="stable")
+    cnt = np.bincount(a)
+    start = np.r_[0, np.cumsum(cnt)]
+    ri, ci, vv = [], [], []
+    loc = np.empty(n, dtype=np.int64)
+    for sz in np.unique(cnt[cnt > 0]):
+        ids = np.nonzero(cnt == sz)[0]
+        idx = order[start[ids][:, None] + np.arange(sz)]  # (g, sz)
+        sub = Kb[idx.ravel()].tocsr()
+        loc[idx.ravel()] = np.tile(np.arange(sz), len(ids))
+        blocks = np.zeros((len(ids), sz, sz))
+        r = np.repeat(np.arange(sub.shape[0]), np.diff(sub.indptr))
+        blocks[r // sz, r % sz, loc[sub.indices]] = sub.data
+        inv = np.linalg.inv(blocks)
+        ri.append(np.repeat(idx, sz, axis=1).ravel())
+        ci.append(np.tile(idx, (1, sz)).ravel())
+        vv.append(inv.ravel())
+    D = sps.csr_matrix(
+        (np.concatenate(vv), (np.concatenate(ri), np.concatenate(ci))), shape=K.shape
+    )
+    D.sort_indices()
+    return D
+
+
+class TwoLevelPreconditioner:
+    """Symmetric two-level preconditioner: aggregate-block Jacobi smoothing + coarse solve.
+
+    ``M r``: ``sweeps`` damped block-Jacobi sweeps from zero (blocks = the aggregates, weight
+    :data:`AMG_OMEGA`), a coarse correction ``T (T^T K T)^-1 T^T`` of the residual, ``sweeps``
+    more block-Jacobi sweeps. Pre- and post-smoothing are adjoint, so ``M`` is symmetric; CG
+    checks convergence. Every operation is a sparse-matrix times block product, so all
+    right-hand sides are smoothed together. The coarse matrix is factorized once (PyPardiso,
+    SPD; SciPy SuperLU if PyPardiso is missing).
 
     Args:
         K: (n, n) SPD free-DOF stiffness, CSR with sorted indices.
         T: (n, n_c) tentative prolongator (:func:`rigid_body_prolongator`).
-        sweeps: Gauss-Seidel sweeps before and after the coarse correction.
+        dof_aggregate: (n,) aggregate of each free DOF (the smoother's blocks).
+        sweeps: smoothing sweeps before and after the coarse correction.
+        omega: block-Jacobi damping.
     """
 
-    def __init__(self, K: sps.csr_matrix, T: sps.csr_matrix, sweeps: int = 2) -> None:
-        self.K, self.T, self.sweeps = K, T, int(sweeps)
+    def __init__(
+        self,
+        K: sps.csr_matrix,
+        T: sps.csr_matrix,
+        dof_aggregate: np.ndarray,
+        sweeps: int = 2,
+        omega: float = AMG_OMEGA,
+    ) -> None:
+        self.K, self.T, self.sweeps, self.omega = K, T, int(sweeps), float(omega)
         self.TT = T.T.tocsr()
+        self.Dinv = aggregate_block_inverse(K, np.asarray(dof_aggregate))
         Ac = (self.TT @ K @ T).tocsr()
         Ac = 0.5 * (Ac + Ac.T)
         Ac.sort_indices()
@@ -524,6 +575,8 @@ class TwoLevelPreconditioner:
             lu = splu(Ac.tocsc())
             self._coarse = ("superlu", lu, None)
             self.coarse_memory = float((lu.L.nnz + lu.U.nnz) * 12)
+        self.memory = self.coarse_memory + 12.0 * (T.nnz + self.Dinv.nnz)
+        """Bytes held: coarse factor, prolongator (and its transpose) and block inverse."""
 
     def coarse_solve(self, rc: np.ndarray) -> np.ndarray:
         kind, obj, U = self._coarse
@@ -533,18 +586,13 @@ class TwoLevelPreconditioner:
 
     def __call__(self, R: np.ndarray) -> np.ndarray:
         """Apply ``M`` to residuals ``R`` (n, k)."""
-        from pyamg.relaxation.relaxation import gauss_seidel
-
-        Z = np.zeros_like(R)
-        for j in range(R.shape[1]):
-            z, r = np.zeros(R.shape[0]), np.ascontiguousarray(R[:, j])
-            gauss_seidel(self.K, z, r, iterations=self.sweeps, sweep="forward")
-            Z[:, j] = z
-        Z += self.T @ self.coarse_solve(np.asfortranarray(self.TT @ (R - self.K @ Z)))
-        for j in range(R.shape[1]):
-            z, r = np.ascontiguousarray(Z[:, j]), np.ascontiguousarray(R[:, j])
-            gauss_seidel(self.K, z, r, iterations=self.sweeps, sweep="backward")
-            Z[:, j] = z
+        K, D, w = self.K, self.Dinv, self.omega
+        Z = w * (D @ R)
+        for _ in range(self.sweeps - 1):
+            Z += w * (D @ (R - K @ Z))
+        Z += self.T @ self.coarse_solve(np.asfortranarray(self.TT @ (R - K @ Z)))
+        for _ in range(self.sweeps):
+            Z += w * (D @ (R - K @ Z))
         return Z
 
 
@@ -616,7 +664,7 @@ class StaticModel:
             plane / roller supports).
         order: Lagrange order of the displacement field (2 by default).
         solver: ``"direct"`` (PyPardiso; SciPy SuperLU if PyPardiso is missing), ``"amg"``
-            (CG preconditioned by a two-level aggregation method: Gauss-Seidel smoothing and a
+            (CG preconditioned by a two-level aggregation method: block-Jacobi smoothing and a
             coarse space of the rigid motions of thickness columns, see
             :func:`hex_column_aggregates`; on tetrahedra pyamg smoothed aggregation with the
             rigid-body modes) or ``"auto"`` (:func:`choose_solver`: direct if the estimated
@@ -624,7 +672,7 @@ class StaticModel:
         rtol: relative residual ``||f - K u|| / ||f||`` of the iterative solver
             (:data:`AMG_RTOL`).
         amg_maxiter: CG iteration limit per right-hand side (then :class:`SolverError`).
-        amg_sweeps: Gauss-Seidel sweeps before and after each coarse correction.
+        amg_sweeps: block-Jacobi sweeps before and after each coarse correction.
         progress: show tqdm progress bars.
 
     Post-processing data for other modules (e.g. J-integrals): :attr:`dof_coords` (n_nod, 3)
@@ -925,11 +973,12 @@ class StaticModel:
         agg = hex_column_aggregates(self.cell_dofs, self._ref_coords, self.dof_coords, self.order)
         T = rigid_body_prolongator(agg, self._free, self.dof_coords)
         t1 = time.perf_counter()
-        prec = TwoLevelPreconditioner(Kff, T, sweeps=self.amg_sweeps)
+        prec = TwoLevelPreconditioner(Kff, T, agg[self._free // 3], sweeps=self.amg_sweeps)
         t2 = time.perf_counter()
         self.amg_info = {
             "aggregates": int(agg.max() + 1), "coarse_dofs": prec.n_coarse,
             "coarse_nnz": prec.coarse_nnz, "coarse_memory": prec.coarse_memory,
+            "memory": prec.memory,
             "t_aggregate": t1 - t0, "t_coarse": t2 - t1,
         }
         log.info("two-level AMG: %d free DOFs -> %d coarse DOFs", self.n_free, prec.n_coarse)
