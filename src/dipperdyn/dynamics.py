@@ -476,7 +476,9 @@ def simulate(
             acc = [np.zeros(6) for _ in range(model.njoints)]
             for frame, F, P in external(t, q, v):
                 j = model.frames[model.getFrameId(frame)].parentJoint
-                fw = np.concatenate([F, np.cross(P, F)])
+                F = np.asarray(F, float)
+                fw = np.array([F[0], F[1], F[2],  # (f, p x f): moment about the world origin
+                               P[1] * F[2] - P[2] * F[1], P[2] * F[0] - P[0] * F[2], P[0] * F[1] - P[1] * F[0]])
                 acc[j] += data.oMi[j].actInv(pin.Force(fw)).vector
             for j in range(model.njoints):
                 fext[j] = pin.Force(acc[j])
