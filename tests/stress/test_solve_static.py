@@ -258,3 +258,117 @@ def test_amg_with_roller_supports_and_vtu_export(tmp_path):
     back = meshio.read(p)
     np.testing.assert_allclose(back.point_data["displacement"], ra.displacement, rtol=1e-12)
     assert back.cell_data["von_mises"][0].shape == (len(m.cells[0].data),)
+
+
+# --- iterative solver (AMG-CG) and the automatic choice --------------------------------------
+def _thin_plate():
+    """2 m x 1 m x 80 mm plate, 8 x 4 x 3 order-2 hexahedra: 250 x 250 x 27 mm cells, aspect
+    ratio 9 as in the dipper's plates (three layers through 76-100 mm, 0.12-0.4 m in-plane)."""
+    return box_mesh(2.0, 1.0, 0.08, 8, 4, 3)
+
+
+def test_amg_matches_direct_on_thin_plate_where_plain_sa_stalls():
+    import pyamg
+
+    from dipperdyn.stress.solve_static import AMG_RTOL
+
+    m = _thin_plate()
+    d = StaticModel(m, E, NU, "xmin", solver="direct")
+    F = np.c_[
+        d.load_vector({"zmax": (0.0, 0.0, -1e4)}),
+        d.load_vector({"xmax": (0.0, 1e4, 1e4)}),
+        d.load_vector(body_force=(0.0, 0.0, -7900 * 9.81)),
+        np.zeros(d.n_dof),
+    ]
+    Ud = d.solve_dofs(F)
+    a = StaticModel(m, E, NU, "xmin", solver="amg")
+    Ua = a.solve_dofs(F)  # one block CG for all right-hand sides
+    assert max(a.amg_info["iterations"]) < 40  # measured 12-23
+    assert max(a.amg_info["residual"]) <= 10 * AMG_RTOL
+    for j in range(3):
+        scale = np.abs(Ud[:, j]).max()
+        # a 1e-8 relative residual leaves ~1e-9 of the largest displacement (measured 1e-10;
+        # cond(K) ~ 1e9 makes the direct solve's own error ~1e-9): rtol 1e-6 on the components
+        # larger than 1 % of the largest, atol 1e-7 of the largest elsewhere
+        np.testing.assert_allclose(Ua[:, j], Ud[:, j], rtol=1e-6, atol=1e-7 * scale)
+        pd = d.cell_stress_summary(Ud[:, j])[1].max()
+        pa = a.cell_stress_summary(Ua[:, j])[1].max()
+        assert pa == pytest.approx(pd, rel=1e-6)  # peak von Mises; goal was 0.1 %
+    np.testing.assert_array_equal(Ua[:, 3], 0.0)
+    # the former setting (pyamg smoothed aggregation, rigid-body modes, Jacobi prolongation)
+    # stalls on the same matrix: relative residual ~0.4 after 200 CG iterations
+    K = a._Kff
+    ml = pyamg.smoothed_aggregation_solver(
+        K.tobsr(blocksize=(3, 3)), B=a.rigid_body_modes(), symmetry="symmetric",
+        strength=("symmetric", {"theta": 0.0}), max_coarse=500, coarse_solver="splu",
+    )
+    b = F[a._free, 0]
+    x = ml.solve(b, tol=AMG_RTOL, accel="cg", maxiter=100)
+    assert np.linalg.norm(b - K @ x) / np.linalg.norm(b) > 1e-3
+
+
+def test_amg_not_converged_raises():
+    from dipperdyn.errors import SolverError
+
+    m = _thin_plate()
+    a = StaticModel(m, E, NU, "xmin", solver="amg", amg_maxiter=2)
+    with pytest.raises(SolverError, match="did not converge"):
+        a.solve_dofs(a.load_vector({"zmax": (0.0, 0.0, -1e4)}))
+
+
+def test_direct_memory_estimate_matches_measured_pardiso():
+    from dipperdyn.stress.solve_static import direct_memory_estimate
+
+    # PARDISO iparm(17) measured on the dipper meshes h = 0.4 / 0.16 / 0.12 m (order-2 hexahedra)
+    for n, mb in ((54_000, 238.0), (205_932, 1175.0), (349_332, 2182.0)):
+        assert direct_memory_estimate(n) / 1e6 == pytest.approx(mb, rel=0.02)
+
+
+def test_auto_picks_amg_when_the_factor_would_not_fit(monkeypatch):
+    import importlib
+
+    # the package re-exports the function solve_static under the module's name
+    ss = importlib.import_module("dipperdyn.stress.solve_static")
+    m = box_mesh(1.0, 0.2, 0.2, 3, 1, 1)
+    monkeypatch.setattr(ss, "available_memory", lambda: 64e9)
+    assert StaticModel(m, E, NU, "xmin").solver == "direct"
+    # the estimate for these 162 free DOFs is ~25 kB: with 10 kB available it does not fit
+    monkeypatch.setattr(ss, "available_memory", lambda: 1e4)
+    assert StaticModel(m, E, NU, "xmin").solver == "amg"
+    assert ss.choose_solver(300_000) == "amg"
+    monkeypatch.setattr(ss, "available_memory", lambda: 64e9)
+    assert ss.choose_solver(300_000) == "direct"  # ~1.9 GB of 64 GB
+    assert ss.choose_solver(ss.DIRECT_LIMIT + 1) == "amg"  # hard size limit
+    monkeypatch.setattr(ss, "available_memory", lambda: 6e9)
+    # 1M free DOFs need ~7.6 GB (> half of 6 GB): AMG
+    assert ss.choose_solver(1_000_000) == "amg"
+    # the model with automatic choice solves with AMG and agrees with the direct solution
+    monkeypatch.setattr(ss, "available_memory", lambda: 1e4)
+    ra = solve_static(m, E, NU, "xmin", {"xmax": (0.0, -1e5, 0.0)})
+    rd = solve_static(m, E, NU, "xmin", {"xmax": (0.0, -1e5, 0.0)}, solver="direct")
+    np.testing.assert_allclose(ra.displacement, rd.displacement, rtol=1e-6,
+                               atol=1e-7 * np.abs(rd.displacement).max())
+
+
+@pytest.mark.slow
+def test_amg_matches_direct_on_small_dipper():
+    pytest.importorskip("gmsh")
+    from dipperdyn.params import load_preset
+    from dipperdyn.stress.geometry import load_dipper_geometry
+    from dipperdyn.stress.mesh import mesh_dipper
+
+    g = load_dipper_geometry(params=load_preset("ph4100xpc"), n_teeth=3)
+    dm = mesh_dipper(g, size=0.5, kernel="geo")
+    d = StaticModel(dm.mesh, 230e9, 0.3, "handle_mount_face", solver="direct")
+    F = np.c_[d.load_vector({"bottom_inner": (0.0, -1e4, 0.0)}),
+              d.load_vector({"tooth_1_tip": (1e5, 0.0, 0.0)}),
+              d.load_vector(body_force=(0.0, -7900 * 9.81, 0.0))]
+    Ud = d.solve_dofs(F)
+    a = StaticModel(dm.mesh, 230e9, 0.3, "handle_mount_face", solver="amg")
+    Ua = a.solve_dofs(F)
+    assert max(a.amg_info["iterations"]) < 60
+    for j in range(F.shape[1]):
+        scale = np.abs(Ud[:, j]).max()
+        np.testing.assert_allclose(Ua[:, j], Ud[:, j], rtol=1e-6, atol=1e-7 * scale)
+        pd = d.cell_stress_summary(Ud[:, j])[1].max()
+        assert a.cell_stress_summary(Ua[:, j])[1].max() == pytest.approx(pd, rel=1e-6)
