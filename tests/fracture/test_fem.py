@@ -302,6 +302,37 @@ def test_submodel_from_global_solution_coarse():
     np.testing.assert_allclose(r.K_I, r.K_I[::-1], rtol=0.01)  # mirror stations, same K
 
 
+def _uniform_tension(E=230e9, nu=0.3, sigma=SIG):
+    """Exact displacement [m] of sigma_yy = sigma at local points (n, 3) [m]."""
+    return lambda p: np.c_[-nu * sigma / E * p[:, 0], sigma / E * p[:, 1], -nu * sigma / E * p[:, 2]]
+
+
+def test_submodel_removes_the_rigid_motion_of_the_global_field():
+    # A global displacement carries rigid motions much larger than its strains (the dipper's
+    # wall at site III: rotation 2e-3 rad about the crack normal, strains 2e-5). The rotation
+    # about the crack normal y survives the crack-plane symmetrisation and biased the outer
+    # domain by up to 8 % (docs/fracture-fem.md); fem_submodel_crack now fits and removes it.
+    # Uniform tension (strain 4.3e-4) plus a rigid motion with rotations 1e-2 rad about all
+    # three axes (25 x the strain) and a translation: K_I equals that of the
+    # field without it (same mesh: the mesher is reproducible; 1e-6 relative for the solver
+    # round-off), and the removed rotation is the one added (1e-9 rad absolute: the uniform
+    # strain has no part on the rotation mode).
+    from dipperdyn.fracture.fem import fem_submodel_crack
+
+    w = np.array([-1e-2, 1e-2, 1e-2])  # local frame: rotation vector [rad]
+    u0 = _uniform_tension()
+
+    def u_rigid(p):
+        return u0(p) + np.cross(w, p) + np.array([1e-3, -2e-3, 3e-3])
+
+    kw = dict(W=1.2, L=1.2, front_size=0.2 / 5, n_domains=1)  # coarse: same-mesh comparison
+    r0 = fem_submodel_crack(u0, 1.0, 0.2, 0.4, **kw)
+    r1 = fem_submodel_crack(u_rigid, 1.0, 0.2, 0.4, **kw)
+    np.testing.assert_allclose(r1.K_I_per_domain, r0.K_I_per_domain, rtol=1e-6)
+    assert r1.geometry["rigid_removed"]["rotation_y"] == pytest.approx(w[1], abs=1e-9)
+    assert abs(r0.geometry["rigid_removed"]["rotation_y"]) < 1e-9
+
+
 def _bending_along_length(beta, c, E=230e9, nu=0.3, sigma=SIG):
     """Exact displacement [m] of sigma_yy = sigma (1 + beta x / c) (tension plus in-plane
     bending about z; all other stresses zero) at local points (n, 3) [m]."""
@@ -466,12 +497,14 @@ def test_submodel_on_the_dipper_side_wall():
     assert np.all(r_q.K_I > 0) and r_q.domain_spread < 0.01  # quarter model (x-mirrored)
     # Half model: K_I > 0 along the whole front, the two ends differ (the field has a gradient
     # along the crack: measured 1.13 vs 0.93 MPa√m at 5 / 175 deg), the deepest point within
-    # 2 % of the quarter model (measured +0.3 %). OPEN: on this field the outermost domain is
-    # off by up to 8 % at 45/60/120/135 deg (the two inner domains agree within 0.3 %; the
-    # analytic gradient field gives 0.1 %): domain independence is checked on the inner two.
+    # 2 % of the quarter model (measured +0.4 %), all three domains within 1 % (measured
+    # 0.32 %; it was 7.9 % before the rigid rotation of the wall, 2e-3 rad about the crack
+    # normal, was removed from the boundary displacements, see docs/fracture-fem.md).
     assert np.all(r_out.K_I > 0)
     assert r_out.K_I[0] > 1.1 * r_out.K_I[-1]
     assert r_out.k_deepest == pytest.approx(r_q.k_deepest, rel=0.02)
-    Kd = r_out.K_I_per_domain[:2]
-    assert np.max((Kd.max(0) - Kd.min(0)) / Kd.mean(0)) < 0.01
+    assert r_out.domain_spread < 0.01
+    assert abs(r_out.geometry["rigid_removed"]["rotation_y"]) > 1e-3  # measured 1.95e-3 rad
+    # closed crack: only the sign is asserted (the domain spread of this overlapping-face
+    # field is 9 %, see docs/fracture-fem.md)
     assert r_in.k_deepest < 0

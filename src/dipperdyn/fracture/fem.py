@@ -632,12 +632,41 @@ def _frame(e_length, e_depth):
     return np.column_stack([ex, ey, ez])
 
 
+def _remove_rigid_motion(p: np.ndarray, u: np.ndarray, half: bool) -> tuple[np.ndarray, dict]:
+    """Least-squares rigid motion of the symmetrised boundary displacements removed.
+
+    Args:
+        p: (n, 3) boundary points in the local crack frame [m].
+        u: (n, 3) symmetrised displacements there, local frame [m].
+        half: half model (modes: translations x and z, rotation about y, i.e. those that keep
+            u_y = 0 on the crack plane and survive ``u_y`` odd / ``u_x, u_z`` even in y) or the
+            quarter model (also x-mirrored: only the z translation survives).
+
+    Returns:
+        ``(u - u_rigid, info)`` with ``info = {"centroid": (3,) [m], "translation": (3,) [m],
+        "rotation_y": [rad]}``; ``u_rigid = translation + rotation_y * e_y x (p - centroid)``.
+    """
+    p0 = p.mean(0)
+    d = p - p0
+    n = len(p)
+    cols = [np.tile([0.0, 0.0, 1.0], (n, 1))]  # t_z
+    if half:
+        cols.append(np.tile([1.0, 0.0, 0.0], (n, 1)))  # t_x
+        cols.append(np.c_[d[:, 2], np.zeros(n), -d[:, 0]])  # e_y x d
+    A = np.stack([c.ravel() for c in cols], axis=1)
+    coef = np.linalg.lstsq(A, u.ravel(), rcond=None)[0]
+    rig = (A @ coef).reshape(n, 3)
+    tr = np.array([coef[1] if half else 0.0, 0.0, coef[0]])
+    info = {"centroid": p0, "translation": tr, "rotation_y": float(coef[2]) if half else 0.0}
+    return u - rig, info
+
+
 def fem_submodel_crack(
     displacement, t: float, a: float, c: float, *, origin=(0.0, 0.0, 0.0),
     e_length=(1.0, 0.0, 0.0), e_depth=(0.0, 0.0, 1.0), W: float | None = None,
     L: float | None = None, E: float = 230e9, nu: float = 0.3, front_size: float | None = None,
     n_domains: int = 3, order: int = 2, phi=None, far_size: float | None = None,
-    solver: str = "auto", half: bool = True,
+    solver: str = "auto", half: bool = True, remove_rigid: bool = True,
 ) -> CrackFrontResult:
     """Surface crack in a submodel driven by the displacement field of a global solution.
 
@@ -663,6 +692,14 @@ def fem_submodel_crack(
     z)``), which averages the two crack ends (only right for a field symmetric in x); phi then
     runs from 0 to pi/2.
 
+    The rigid motion that survives the symmetrisation (half model: translations along x and z
+    and the rotation about the crack normal y; quarter model: the z translation) is fitted to
+    the boundary displacements by least squares and removed (``remove_rigid``). It changes no
+    stress, but the J integrand ``sigma_ij u_i,k q_k,j`` sees the rotation through ``u_i,k``:
+    its contribution vanishes in the continuum, not in the discretisation, and a global
+    dipper displacement carries rotations ~100 times its strains (see docs/fracture-fem.md,
+    "Submodel route": up to 8 % error on the outermost domain without the removal).
+
     Args:
         displacement: callable ``(n, 3) global points [m] -> (n, 3) displacements [m]``.
         t: plate thickness [m]; a: crack depth [m]; c: half surface length [m].
@@ -677,6 +714,10 @@ def fem_submodel_crack(
         far_size: element size far from the crack [m].
         solver: see :class:`~dipperdyn.stress.solve_static.StaticModel`.
         half: half model (default) or the x-symmetrised quarter model.
+        remove_rigid: remove the rigid motion of the boundary displacements (default; False
+            only for comparison). The removed part is reported in
+            ``geometry["rigid_removed"]`` (local frame: ``translation`` [m] about the
+            boundary-node centroid ``centroid`` [m], ``rotation_y`` [rad]).
 
     Returns:
         :class:`CrackFrontResult` (K_I [Pa·sqrt(m)] at ``phi``; ``k_deepest`` at pi/2).
@@ -728,8 +769,12 @@ def fem_submodel_crack(
             raise CrackError("fem_submodel_crack: the global displacement is not finite at "
                              "some submodel boundary points (block outside the global body?)")
         usum += (ug @ R) * m
+    usym = usum / len(mirrors)
+    rigid = None
+    if remove_rigid:
+        usym, rigid = _remove_rigid_motion(pb, usym, half)
     ub = np.zeros((model.n_nod, 3))
-    ub[bnd] = usum / len(mirrors)
+    ub[bnd] = usym
     ub = ub.ravel()
     dofs = model.solve_dofs(-(model.K @ ub)) + ub
     t2 = time.perf_counter()
@@ -748,7 +793,7 @@ def fem_submodel_crack(
     timings = {"mesh": tm, "assemble_solve": t2 - t1, "j_integral": tj,
                "total": time.perf_counter() - T0}
     geom = {"t": t, "W": Wb, "L": Lb, "a": a, "c": c, "origin": o, "frame": R, "E": E,
-            "nu": nu, "far_size": far, "half": bool(half), **info}
+            "nu": nu, "far_size": far, "half": bool(half), "rigid_removed": rigid, **info}
     i_deep = int(np.argmin(np.abs(phi - np.pi / 2)))
     return CrackFrontResult(
         phi=phi, K_I=Km, K_I_per_domain=K, J=J, radii=radii, domain_spread=_spread(K),
