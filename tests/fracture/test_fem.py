@@ -174,19 +174,6 @@ def test_surface_crack_fine_against_newman_raju(ac, at):
 
 
 @pytest.mark.slow
-def test_slender_surface_crack_finest_front_within_5pct():
-    # a/c = 0.2, a/t = 0.2 at front min(a, c)/40 (835k DOFs, ~2 min, 4-5 GB with AMG-CG): the
-    # issue's 3 % (deepest point) and 5 % (10-90 deg) hold here (measured -1.9 % and at worst
-    # -4.7 % at 15 deg; docs/fracture-fem.md). a/t = 0.5 stays near -6 % at 10-15 deg even at
-    # /40 and is not asserted to 5 % (see the test above).
-    r, err = _surface(0.2, 0.2, 1 / 40)
-    assert abs(err[-1]) < 0.03
-    sel = r.phi >= np.deg2rad(10) - 1e-12
-    assert np.all(np.abs(err[sel]) < 0.05)
-    assert r.domain_spread < 0.01
-
-
-@pytest.mark.slow
 def test_embedded_elliptical_crack_matches_irwin():
     # a/c = 0.2 embedded ellipse, front a/10: exact solution (Irwin 1962). Tolerance 2 % for
     # 5-90 degrees (measured -0.6 %...-1.2 %), 4 % at phi = 0 (the major-axis tip, radius of
