@@ -109,7 +109,7 @@ def available_memory() -> float:
         import psutil
 
         return float(psutil.virtual_memory().available)
-    except ImportError:  # pragma: no cover - psutil is a dependency of the test environment
+    except ImportError:  # pragma: no cover - psutil is in the `stress` extra
         pass
     try:  # pragma: no cover
         with open("/proc/meminfo", encoding="ascii") as fh:
