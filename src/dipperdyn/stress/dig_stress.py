@@ -130,45 +130,27 @@ class DipperStressModel:
         ly_s = self.side_range[3] - self.side_range[2]
         rho = self.rho
 
-        def side_tr(f):
-            def tr_right(x, f=f):
+        def along(axis, f, sign=1.0):
+            """Traction field sign * f(x) along one tip-frame axis (f: points -> scalar) [Pa]."""
+            def g(x):
                 t = np.zeros_like(x)
-                t[:, 2] = f(x)
+                t[:, axis] = sign * f(x)
                 return t
+            return g
 
-            def tr_left(x, f=f):
-                t = np.zeros_like(x)
-                t[:, 2] = -f(x)
-                return t
-            d = {"side_right_inner": tr_right}
+        def side_tr(f):  # normal pressure on the side walls, +z on the right, -z on the left
+            d = {"side_right_inner": along(2, f)}
             if not self.half:
-                d["side_left_inner"] = tr_left
+                d["side_left_inner"] = along(2, f, -1.0)
             return d
-
-        def const(v):
-            return lambda x, v=np.asarray(v, float): np.broadcast_to(v, x.shape).copy()
-
-        def comp_y(f):
-            def g(x):
-                t = np.zeros_like(x)
-                t[:, 1] = f(x)
-                return t
-            return g
-
-        def comp_x(f):
-            def g(x):
-                t = np.zeros_like(x)
-                t[:, 0] = f(x)
-                return t
-            return g
 
         # pressures are per unit area; the (2x2) resultant match below makes the scale exact
         units = {
             "bottom_normal": ({"bottom_inner": (0.0, -1.0 / Ab, 0.0)}, None),
-            "bottom_normal_x": ({"bottom_inner": comp_y(lambda x: -(x[:, 0] - cb[0]) / (Ab * lx_b))}, None),
+            "bottom_normal_x": ({"bottom_inner": along(1, lambda x: -(x[:, 0] - cb[0]) / (Ab * lx_b))}, None),
             "bottom_shear": ({"bottom_inner": (1.0 / Ab, 0.0, 0.0)}, None),
             "back_normal": ({"back_inner": (-1.0 / Ak, 0.0, 0.0)}, None),
-            "back_normal_y": ({"back_inner": comp_x(lambda x: -(x[:, 1] - ck[1]) / (Ak * ly_k))}, None),
+            "back_normal_y": ({"back_inner": along(0, lambda x: -(x[:, 1] - ck[1]) / (Ak * ly_k))}, None),
             "side_normal": (side_tr(lambda x: np.full(len(x), 1.0 / As)), None),
             "side_normal_x": (side_tr(lambda x: (x[:, 0] - cs[0]) / (As * lx_s)), None),
             "side_normal_y": (side_tr(lambda x: (x[:, 1] - cs[1]) / (As * ly_s)), None),
