@@ -434,23 +434,24 @@ def mesh_dipper(
                 out_c.append(index[np.asarray(nd, dtype=np.int64)].reshape(-1, nn))
             return np.concatenate(out_c) if out_c else np.zeros((0, 8 if want == 5 else 4), int)
 
-        comp_order = [c for c in COMPONENTS_FIXED if c in comp_vols] + \
-            sorted((c for c in comp_vols if c.startswith("tooth_")), key=lambda s: int(s.split("_")[1]))
-        hex_blocks, hex_sets, off = [], {}, 0
-        for comp in comp_order:
-            cells = np.concatenate([entity_cells(3, v, 5) for v in comp_vols[comp]])
-            hex_blocks.append(cells)
-            hex_sets[comp] = np.arange(off, off + len(cells))
-            off += len(cells)
-        surf_order = [s for s in SURFACES_FIXED if s in surf_tags] + \
-            sorted((s for s in surf_tags if s.startswith("tooth_")), key=lambda s: int(s.split("_")[1])) + \
+        def tooth_names(tags):  # tooth_1, tooth_2, ... (and their faces) in numeric order
+            return sorted((k for k in tags if k.startswith("tooth_")), key=lambda k: int(k.split("_")[1]))
+
+        def collect(order, tags, dim, want):
+            """Cells of each named group, stacked in ``order``; the group -> cell index ranges."""
+            blocks, sets, off = [], {}, 0
+            for name in order:
+                cells = np.concatenate([entity_cells(dim, tag, want) for tag in tags[name]])
+                blocks.append(cells)
+                sets[name] = np.arange(off, off + len(cells))
+                off += len(cells)
+            return blocks, sets
+
+        comp_order = [c for c in COMPONENTS_FIXED if c in comp_vols] + tooth_names(comp_vols)
+        hex_blocks, hex_sets = collect(comp_order, comp_vols, 3, 5)
+        surf_order = [s for s in SURFACES_FIXED if s in surf_tags] + tooth_names(surf_tags) + \
             (["symmetry"] if "symmetry" in surf_tags else [])
-        quad_blocks, quad_sets, off = [], {}, 0
-        for sname in surf_order:
-            cells = np.concatenate([entity_cells(2, s, 3) for s in surf_tags[sname]])
-            quad_blocks.append(cells)
-            quad_sets[sname] = np.arange(off, off + len(cells))
-            off += len(cells)
+        quad_blocks, quad_sets = collect(surf_order, surf_tags, 2, 3)
     finally:
         gmsh.finalize()
 
