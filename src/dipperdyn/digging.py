@@ -336,7 +336,11 @@ def fill_polygon(area: ArrayLike, length: float, height: float) -> NDArray[np.fl
     The rectangle of :func:`fill_rectangle`; vertices counter-clockwise: back-bottom,
     front-bottom, front-top, back-top.
     """
-    front, top = fill_rectangle(area, length, height)
+    return _rectangle_vertices(*fill_rectangle(area, length, height), length)
+
+
+def _rectangle_vertices(front: NDArray[np.float64], top: NDArray[np.float64], length: float) -> NDArray[np.float64]:
+    """Vertices (..., 4, 2) of ``[-length, front] x [0, top]``, counter-clockwise from back-bottom."""
     back = np.full_like(front, -length)
     zero = np.zeros_like(front)
     xs = np.stack([back, front, front, back], axis=-1)
@@ -642,7 +646,7 @@ def digging_loads(
     vol = m / rho
     over = vol > params.dipper_capacity * (1 + 1e-12)
     front, top_tip = fill_rectangle(vol / W, L, H)
-    poly = fill_polygon(vol / W, L, H)
+    poly = _rectangle_vertices(front, top_tip, L)  # = fill_polygon(vol / W, L, H)
     M_poly = rectangle_moments(-L, front, 0.0, top_tip)  # = polygon_moments(poly), tested
     c_tip = polygon_centroid(poly, M_poly)
     c_tip[vol <= 0] = (-L, 0.5 * H)  # empty: back-plate midpoint

@@ -27,10 +27,7 @@ import numpy as np
 from ..errors import ParameterError
 
 __all__ = ["ClassificationLines", "linearize", "linearized_von_mises", "qp_lines",
-           "classification_lines", "PLATES"]
-
-PLATES = ("side_wall_left", "side_wall_right", "bottom_plate", "back_plate", "lip")
-"""Components assessed by linearization (the plates; teeth and mount are solid blocks)."""
+           "classification_lines"]
 
 
 def linearize(values: np.ndarray, weights: np.ndarray, zeta: np.ndarray, thickness: float
@@ -191,17 +188,16 @@ def classification_lines(model) -> dict[str, ClassificationLines]:
         "lip": (1, -g.lip_thickness, 0.0, ((-g.lip_length, 0.0), zr)),
         "back_plate": (0, -L - g.back_thickness, -L, ((0.0, H), zr)),
     }
+    Sf = S.reshape(-1, *S.shape[2:])  # flat quadrature points: cell * n_qp + q
+    Wf = Wq.ravel()
+    n_units = S.shape[-1]
     out = {}
     for comp, (axis, lo, hi, box) in boxes.items():
         if comp not in model.groups:
             continue
         cells = np.asarray(model.groups[comp])
         members, pos, zeta_local = qp_lines(X[cells], Wq[cells], axis, lo, hi, keep_box=box)
-        flat_cells = cells[:, None] * nq + np.arange(nq)[None, :]
-        flat_cells = flat_cells.ravel()
-        Sf = S.reshape(-1, *S.shape[2:])
-        Wf = Wq.ravel()
-        n_units = S.shape[-1]
+        flat_cells = (cells[:, None] * nq + np.arange(nq)[None, :]).ravel()
         mem = np.empty((len(members), 6, n_units))
         bend = np.empty_like(mem)
         t = hi - lo
