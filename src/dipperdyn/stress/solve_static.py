@@ -422,6 +422,24 @@ def hex_column_aggregates(
     return agg.astype(np.int64)
 
 
+def _rigid_mode_rows(r: np.ndarray, comp: np.ndarray) -> np.ndarray:
+    """(m, 6) rigid-body modes at DOFs: component ``comp`` (m,) of the translations e_k and of
+    the rotations e_k x r about the origin of ``r`` (m, 3) [m]."""
+    m = len(comp)
+    rows = np.arange(m)
+    B = np.zeros((m, 6))
+    B[rows, comp] = 1.0
+    z = np.zeros(m)
+    # e_x x r = (0, -r_z, r_y), e_y x r = (r_z, 0, -r_x), e_z x r = (-r_y, r_x, 0)
+    rot = np.stack([
+        np.stack([z, -r[:, 2], r[:, 1]], 1),
+        np.stack([r[:, 2], z, -r[:, 0]], 1),
+        np.stack([-r[:, 1], r[:, 0], z], 1),
+    ], 2)  # (m, component, axis k)
+    B[:, 3:] = rot[rows, comp]
+    return B
+
+
 def rigid_body_prolongator(
     agg: np.ndarray, free: np.ndarray, coords: np.ndarray, rank_tol: float = 1e-3
 ) -> sps.csr_matrix:
@@ -451,12 +469,7 @@ def rigid_body_prolongator(
     np.maximum.at(ext, a, np.abs(r).max(1))
     r = r / np.where(ext > 0, ext, 1.0)[a][:, None]
     m = len(free)
-    Bl = np.zeros((m, 6))
-    Bl[np.arange(m), comp] = 1.0
-    for k in range(3):  # rotation about axis k: w x r
-        w = np.zeros(3)
-        w[k] = 1.0
-        Bl[:, 3 + k] = np.cross(w, r)[np.arange(m), comp]
+    Bl = _rigid_mode_rows(r, comp)
     order = np.argsort(a, kind="stable")
     start = np.r_[0, np.cumsum(np.bincount(a, minlength=na))]
     rows, cols, vals = [], [], []
@@ -957,14 +970,7 @@ class StaticModel:
         """(n_dof or n_free, 6) translations and rotations about the origin at the field nodes."""
         x = self.dof_coords
         n = len(x)
-        B = np.zeros((n, 3, 6))
-        for c in range(3):
-            B[:, c, c] = 1.0
-        # rotation about x: (0, -z, y); about y: (z, 0, -x); about z: (-y, x, 0)
-        B[:, 1, 3], B[:, 2, 3] = -x[:, 2], x[:, 1]
-        B[:, 0, 4], B[:, 2, 4] = x[:, 2], -x[:, 0]
-        B[:, 0, 5], B[:, 1, 5] = -x[:, 1], x[:, 0]
-        B = B.reshape(3 * n, 6)
+        B = _rigid_mode_rows(np.repeat(x, 3, axis=0), np.tile(np.arange(3), n))  # DOF 3 node + c
         return B[self._free] if free_only else B
 
     def _two_level(self, Kff: sps.csr_matrix) -> TwoLevelPreconditioner:
