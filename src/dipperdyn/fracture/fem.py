@@ -305,7 +305,10 @@ def domain_integral_j(model, dofs, front, nodes, radii, *, symmetric_factor: flo
     (the usual EDI smoothing of J over the bump is thereby removed).
 
     Args:
-        model: a :class:`~dipperdyn.stress.solve_static.StaticModel`.
+        model: a :class:`~dipperdyn.stress.solve_static.StaticModel`, or any solved field
+            with ``E``, ``nu``, ``qp_coords()``, ``displacement_gradient_qp(dofs)``,
+            ``dof_coords`` and ``grad_transposed`` (the scikit-fem adapter of
+            :mod:`~dipperdyn.fracture.fem_qp`).
         dofs: its DOF vector of the solved case.
         front: :class:`EllipseFront` or :class:`LineFront` (one node, g = 1).
         nodes: arc lengths of the front nodes (:func:`station_grid`; ignored for a line).
@@ -331,7 +334,10 @@ def domain_integral_j(model, dofs, front, nodes, radii, *, symmetric_factor: flo
     sel = np.nonzero(r0 < Rmax * 1.0001)[0]
     cells = np.unique(sel // nq)
     Hall = model.displacement_gradient_qp(dofs)
-    if _grad_transposed(model.desc == "3_4"):
+    transposed = getattr(model, "grad_transposed", None)  # a non-SfePy field states its layout
+    if transposed is None:
+        transposed = _grad_transposed(model.desc == "3_4")
+    if transposed:
         Hall = np.swapaxes(Hall, -1, -2)
     H = Hall.reshape(-1, 3, 3)[sel]
     del Hall
@@ -456,6 +462,39 @@ def _solve_3d(mesh, E, nu, fixed, tractions, order, solver):
     return model, dofs, {"assemble": t1 - t0, "solve": t2 - t1}
 
 
+def _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
+                         far_size, where: str) -> dict:
+    """Checked dimensions, front size h, domain radii, plate half-length L, far size and
+    stations phi of the plate surface-crack models (:func:`fem_surface_crack` and the
+    quarter-point cross-check :func:`~dipperdyn.fracture.fem_qp.fem_surface_crack_qp`)."""
+    if b is None or a is None or c is None:
+        raise ParameterError(f"{where}: t, b, a and c are required")
+    t, b, a, c = (float(v) for v in (t, b, a, c))
+    for nm, v in (("t", t), ("b", b), ("a", a), ("c", c)):
+        if not (np.isfinite(v) and v > 0):
+            raise CrackError(f"{where}: {nm} must be > 0, got {v!r}")
+    if a >= 0.9 * t:
+        raise CrackError(f"{where}: a/t = {a / t:.3g} too deep for this model (< 0.9)")
+    if c >= 0.8 * b:
+        raise CrackError(f"{where}: c/b = {c / b:.3g} too wide for this model (< 0.8)")
+    if sigma_t == 0.0 and sigma_b == 0.0:
+        raise ParameterError(f"{where}: give sigma_t and/or sigma_b (both are zero)")
+    h = float(front_size or min(a, c) / 12)
+    radii = _default_radii(h, n_domains)
+    if radii.max() > 0.9 * min(t - a, a, c):
+        raise CrackError(f"{where}: largest domain radius {radii.max():.3g} m does not fit "
+                         f"in the ligament/crack (t - a = {t - a:.3g}, a = {a:.3g}); use a smaller "
+                         "front_size or fewer domains")
+    if phi is None:
+        phi = np.deg2rad([5, 10, 15, 22.5, 30, 45, 60, 75, 90])
+    phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
+    if np.any(phi < 0) or np.any(phi > np.pi / 2):
+        raise ParameterError(f"{where}: phi must lie in [0, pi/2]")
+    return {"t": t, "b": b, "a": a, "c": c, "h": h, "radii": radii,
+            "L": float(length or max(b, 2.5 * t, 3 * c)),
+            "far": float(far_size or min(t, c + t) / 3), "phi": phi}
+
+
 def fem_surface_crack(
     t, b=None, a=None, c=None, sigma_t: float = 0.0, sigma_b: float = 0.0, E: float = 230e9,
     nu: float = 0.3, front_size: float | None = None, n_domains: int = 3, order: int = 2, *,
@@ -490,27 +529,11 @@ def fem_surface_crack(
         return fem_delta_k(t, **factory_options)
     if factory_options:
         raise ParameterError(f"fem_surface_crack: unknown options {sorted(factory_options)}")
-    if b is None or a is None or c is None:
-        raise ParameterError("fem_surface_crack: t, b, a and c are required")
-    t, b, a, c = (float(v) for v in (t, b, a, c))
-    for nm, v in (("t", t), ("b", b), ("a", a), ("c", c)):
-        if not (np.isfinite(v) and v > 0):
-            raise CrackError(f"fem_surface_crack: {nm} must be > 0, got {v!r}")
-    if a >= 0.9 * t:
-        raise CrackError(f"fem_surface_crack: a/t = {a / t:.3g} too deep for this model (< 0.9)")
-    if c >= 0.8 * b:
-        raise CrackError(f"fem_surface_crack: c/b = {c / b:.3g} too wide for this model (< 0.8)")
-    if sigma_t == 0.0 and sigma_b == 0.0:
-        raise ParameterError("fem_surface_crack: give sigma_t and/or sigma_b (both are zero)")
     T0 = time.perf_counter()
-    h = float(front_size or min(a, c) / 12)
-    radii = _default_radii(h, n_domains)
-    if radii.max() > 0.9 * min(t - a, a, c):
-        raise CrackError(f"fem_surface_crack: largest domain radius {radii.max():.3g} m does not fit "
-                         f"in the ligament/crack (t - a = {t - a:.3g}, a = {a:.3g}); use a smaller "
-                         "front_size or fewer domains")
-    L = float(length or max(b, 2.5 * t, 3 * c))
-    far = float(far_size or min(t, c + t) / 3)
+    s = _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
+                             far_size, "fem_surface_crack")
+    t, b, a, c, h, radii, L, far, phi = (s[k] for k in ("t", "b", "a", "c", "h", "radii", "L",
+                                                        "far", "phi"))
     mesh = plate_crack_mesh(t, b, L, a, c, h, far_size=far, tube_radius=1.05 * radii.max())
     tm = time.perf_counter() - T0
     st, sb = float(sigma_t), float(sigma_b)
@@ -523,11 +546,6 @@ def fem_surface_crack(
     fixed = {"sym_x": "x", "ligament": "y", "pin": "yz"}
     model, dofs, tms = _solve_3d(mesh, E, nu, fixed, {"load": traction}, order, solver)
     front = EllipseFront(a, c)
-    if phi is None:
-        phi = np.deg2rad([5, 10, 15, 22.5, 30, 45, 60, 75, 90])
-    phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
-    if np.any(phi < 0) or np.any(phi > np.pi / 2):
-        raise ParameterError("fem_surface_crack: phi must lie in [0, pi/2]")
     t3 = time.perf_counter()
     J, K, info = _front_k(model, dofs, front, h, radii, phi, E, nu)
     tj = time.perf_counter() - t3

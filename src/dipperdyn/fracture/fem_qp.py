@@ -1,0 +1,221 @@
+"""Quarter-point cross-check of the finite-element SIF route, on a second FE library.
+
+:func:`fem_surface_crack` (SfePy) has no singular elements: SfePy maps every cell with its
+straight-sided (affine) geometry, so the mid-side nodes cannot be moved. This module solves the
+*same* gmsh mesh of the same plate (:func:`~dipperdyn.fracture.fem_mesh.plate_crack_mesh`) with
+scikit-fem's isoparametric quadratic tetrahedra (``MeshTet2``) and
+
+* moves the mid-side node of every edge that leaves a front vertex to the quarter point
+  (Barsoum 1976; the displacement along the edge then varies as sqrt(r), the stress as
+  1/sqrt(r), the crack-tip field),
+* puts the mid-side node of every edge *on* the front onto the ellipse (curved front, where
+  the SfePy model has chords),
+
+then evaluates J with the same equivalent domain integral
+(:func:`~dipperdyn.fracture.fem.domain_integral_j`, through a small field adapter). It is an
+independent discretisation (singular elements, curved front) and an independent assembly and
+solver (scikit-fem, pyamg smoothed aggregation with the rigid-body modes), for the checks in
+docs/fracture-fem.md; the library's SIF source stays the SfePy route.
+
+Only the plate surface crack (:func:`fem_surface_crack_qp`) is offered: it is the case whose
+near-surface values needed a second opinion.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import SolverError, require
+from .fem import (
+    CrackFrontResult,
+    EllipseFront,
+    _front_k,
+    _spread,
+    _surface_crack_setup,
+)
+from .fem_mesh import plate_crack_mesh
+
+__all__ = ["fem_surface_crack_qp", "quarter_point_mesh"]
+
+
+def quarter_point_mesh(mesh, a: float, c: float, *, quarter_point: bool = True, tol: float = 1e-7):
+    """scikit-fem ``MeshTet2`` of a meshio crack mesh with quarter-point front elements.
+
+    Args:
+        mesh: meshio mesh of :func:`~dipperdyn.fracture.fem_mesh.plate_crack_mesh` (quarter
+            model, crack ``{y = 0, (x/c)^2 + (z/a)^2 < 1}``).
+        a, c: crack semi-axes [m] (z and x).
+        quarter_point: move the mid-side nodes of the edges leaving the front to 1/4 of the
+            edge (``False``: ordinary isoparametric P2 with the curved front only).
+        tol: relative tolerance of the "on the front" test of a vertex.
+
+    Returns:
+        ``(mesh2, meshtet, info)``: the quadratic mesh, the linear one (its facets index the
+        boundary groups) and counts (``front_vertices``, ``quarter_point_edges``,
+        ``front_edges``).
+    """
+    require("skfem", "stress")
+    from skfem import MeshTet, MeshTet2
+
+    tet = np.vstack([blk.data for blk in mesh.cells if blk.type == "tetra"])
+    p = np.asarray(mesh.points, float)
+    m1 = MeshTet(np.ascontiguousarray(p.T), np.ascontiguousarray(tet.T))
+    m2 = MeshTet2.from_mesh(m1)
+    nv = m1.p.shape[1]
+    dl = m2.doflocs.copy()
+    e0, e1 = m2.edges
+    scale = max(a, c)
+    on = (np.abs(p[:, 1]) < tol * scale) & (np.abs((p[:, 0] / c) ** 2 + (p[:, 2] / a) ** 2 - 1) < tol)
+    if not np.any(on):
+        raise SolverError("quarter_point_mesh: no mesh vertex lies on the crack front")
+    f0, f1 = on[e0], on[e1]
+    one = np.nonzero(f0 ^ f1)[0]
+    if quarter_point:
+        tip = np.where(f0[one], e0[one], e1[one])
+        other = np.where(f0[one], e1[one], e0[one])
+        dl[:, nv + one] = p[tip].T + 0.25 * (p[other].T - p[tip].T)
+    both = np.nonzero(f0 & f1)[0]
+    mid = dl[:, nv + both]
+    th = np.arctan2(mid[2] / a, mid[0] / c)
+    dl[:, nv + both] = np.vstack([c * np.cos(th), np.zeros_like(th), a * np.sin(th)])
+    info = {"front_vertices": int(on.sum()), "quarter_point_edges": int(len(one) if quarter_point else 0),
+            "front_edges": int(len(both))}
+    return MeshTet2(dl, m2.t), m1, info
+
+
+def _facet_groups(mesh, m1) -> dict[str, np.ndarray]:
+    """scikit-fem facet indices of the meshio triangle groups."""
+    fac = np.sort(m1.facets, axis=0)
+    nv = int(m1.p.shape[1])
+    code = (fac[0].astype(np.int64) * nv + fac[1]) * nv + fac[2]
+    order = np.argsort(code)
+    out: dict[str, list[np.ndarray]] = {}
+    for bi, blk in enumerate(mesh.cells):
+        if blk.type != "triangle":
+            continue
+        for name, sets in mesh.cell_sets.items():
+            idx = sets[bi]
+            if not len(idx):
+                continue
+            tri = np.sort(blk.data[idx], axis=1).astype(np.int64)
+            q = (tri[:, 0] * nv + tri[:, 1]) * nv + tri[:, 2]
+            pos = np.searchsorted(code[order], q)
+            if np.any(pos >= len(code)) or np.any(code[order][np.minimum(pos, len(code) - 1)] != q):
+                raise SolverError(f"quarter_point_mesh: facets of group '{name}' not in the mesh")
+            out.setdefault(name, []).append(order[pos])
+    return {k: np.concatenate(v) for k, v in out.items()}
+
+
+class _SkfemField:
+    """What :func:`~dipperdyn.fracture.fem.domain_integral_j` reads from a solved model."""
+
+    desc = "skfem"
+    grad_transposed = False  # ``DiscreteField.grad[i, j]`` is du_i/dx_j
+
+    def __init__(self, basis, E: float, nu: float):
+        self.basis, self.E, self.nu = basis, E, nu
+        self.dof_coords = basis.mesh.doflocs.T  # node-major: DOF 3 k + i is u_i of node k
+
+    def qp_coords(self):
+        X = self.basis.mapping.F(self.basis.X)  # (3, n_cells, n_qp)
+        return np.moveaxis(X, 0, -1), self.basis.dx
+
+    def displacement_gradient_qp(self, dofs):
+        g = np.asarray(self.basis.interpolate(np.asarray(dofs)).grad)  # (3, 3, cells, qp)
+        return np.moveaxis(g, (0, 1), (-2, -1))
+
+
+def _rigid_modes(basis, free: np.ndarray) -> np.ndarray:
+    """(n_free, 6) translations and rotations of the free DOFs (pyamg near-null space)."""
+    n = basis.N
+    comp = np.empty(n, dtype=np.int64)
+    for i in range(3):
+        comp[basis.nodal_dofs[i]] = i
+        comp[basis.edge_dofs[i]] = i
+    X = basis.doflocs.T[free]
+    cf = comp[free]
+    B = np.zeros((len(free), 6))
+    B[np.arange(len(free)), cf] = 1.0
+    for k, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):  # rotation in the (i, j) plane
+        B[cf == i, 3 + k] = -X[cf == i, j]
+        B[cf == j, 3 + k] = X[cf == j, i]
+    return B
+
+
+def fem_surface_crack_qp(
+    t, b, a, c, sigma_t: float = 0.0, sigma_b: float = 0.0, E: float = 230e9, nu: float = 0.3,
+    front_size: float | None = None, n_domains: int = 3, *, phi=None, length: float | None = None,
+    far_size: float | None = None, quarter_point: bool = True, rtol: float = 1e-10,
+) -> CrackFrontResult:
+    """:func:`~dipperdyn.fracture.fem.fem_surface_crack` on quarter-point isoparametric P2
+    tetrahedra (scikit-fem): same plate, crack, loads, mesh, domains and stations.
+
+    Args: as :func:`~dipperdyn.fracture.fem.fem_surface_crack` (lengths [m], stresses [Pa]);
+        ``quarter_point=False`` keeps the mid-side nodes at the middle (curved front only);
+        ``rtol``: relative residual of the AMG-CG solve.
+
+    Returns:
+        :class:`~dipperdyn.fracture.fem.CrackFrontResult`, ``geometry["route"] =
+        "skfem-quarter-point"`` and the counts of :func:`quarter_point_mesh`.
+
+    Raises:
+        CrackError / ParameterError: as :func:`fem_surface_crack`.
+        SolverError: AMG-CG did not reach ``rtol``.
+    """
+    require("skfem", "stress")
+    from skfem import Basis, ElementTetP2, ElementVector, FacetBasis, LinearForm, asm
+    from skfem.models.elasticity import lame_parameters, linear_elasticity
+    import pyamg
+
+    T0 = time.perf_counter()
+    s = _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
+                             far_size, "fem_surface_crack_qp")
+    t, b, a, c, h, radii, L, far, phi = (s[k] for k in ("t", "b", "a", "c", "h", "radii", "L",
+                                                        "far", "phi"))
+    mesh = plate_crack_mesh(t, b, L, a, c, h, far_size=far, tube_radius=1.05 * radii.max())
+    mq, m1, qinfo = quarter_point_mesh(mesh, a, c, quarter_point=quarter_point)
+    groups = _facet_groups(mesh, m1)
+    tm = time.perf_counter() - T0
+
+    t1 = time.perf_counter()
+    e = ElementVector(ElementTetP2())
+    basis = Basis(mq, e, intorder=4)
+    K = asm(linear_elasticity(*lame_parameters(E, nu)), basis)
+    st, sb = float(sigma_t), float(sigma_b)
+    fb = FacetBasis(mq, e, facets=groups["load"], intorder=4)
+    F = asm(LinearForm(lambda v, w: (st + sb * (1.0 - 2.0 * w.x[2] / t)) * v[1]), fb)
+    fixed = np.unique(np.r_[basis.get_dofs(groups["sym_x"]).all(["u^1"]),
+                            basis.get_dofs(groups["ligament"]).all(["u^2"]),
+                            basis.get_dofs(groups["pin"]).all(["u^2", "u^3"])])
+    free = np.setdiff1d(np.arange(basis.N), fixed)
+    Kff = K[free][:, free].tocsr()
+    t2 = time.perf_counter()
+    ml = pyamg.smoothed_aggregation_solver(
+        Kff, B=_rigid_modes(basis, free), symmetry="symmetric",
+        strength=("symmetric", {"theta": 0.0}), max_coarse=500, coarse_solver="splu", keep=False)
+    res: list[float] = []
+    bf = F[free]
+    uf = ml.solve(bf, tol=rtol, accel="cg", maxiter=3000, residuals=res)
+    rel = float(np.linalg.norm(bf - Kff @ uf) / np.linalg.norm(bf))
+    if not np.isfinite(rel) or rel > 100 * rtol:
+        raise SolverError(f"fem_surface_crack_qp: AMG-CG did not converge (relative residual "
+                          f"{rel:.2e} after {len(res)} iterations, {len(free)} free DOFs)")
+    u = np.zeros(basis.N)
+    u[free] = uf
+    t3 = time.perf_counter()
+    field = _SkfemField(basis, E, nu)
+    J, Kd, info = _front_k(field, u, EllipseFront(a, c), h, radii, phi, E, nu)
+    tj = time.perf_counter() - t3
+    Km = Kd.mean(0)
+    timings = {"mesh": tm, "assemble": t2 - t1, "solve": t3 - t2, "j_integral": tj,
+               "total": time.perf_counter() - T0}
+    geom = {"t": t, "b": b, "a": a, "c": c, "length": L, "sigma_t": st, "sigma_b": sb, "E": E,
+            "nu": nu, "far_size": far, "route": "skfem-quarter-point" if quarter_point else
+            "skfem-p2", "amg_iterations": len(res), "residual": rel, **qinfo, **info}
+    return CrackFrontResult(
+        phi=phi, K_I=Km, K_I_per_domain=Kd, J=J, radii=radii, domain_spread=_spread(Kd),
+        k_deepest=float(Km[-1]), n_dofs=int(basis.N), n_cells=int(mq.t.shape[1]), front_size=h,
+        geometry=geom, timings=timings,
+    )
