@@ -14,9 +14,13 @@ pytest.importorskip("gmsh")
 pytest.importorskip("skfem")
 
 from dipperdyn.errors import CrackError  # noqa: E402
-from dipperdyn.fracture.fem import fem_surface_crack  # noqa: E402
+from dipperdyn.fracture.fem import embedded_ellipse_exact_k, fem_surface_crack  # noqa: E402
 from dipperdyn.fracture.fem_mesh import plate_crack_mesh  # noqa: E402
-from dipperdyn.fracture.fem_qp import fem_surface_crack_qp, quarter_point_mesh  # noqa: E402
+from dipperdyn.fracture.fem_qp import (  # noqa: E402
+    fem_embedded_crack_qp,
+    fem_surface_crack_qp,
+    quarter_point_mesh,
+)
 from dipperdyn.fracture.newman_raju import newman_raju  # noqa: E402
 
 SIG = 100e6
@@ -106,3 +110,19 @@ def test_quarter_point_slender_crack_is_converged(at, tol):
     assert np.all(np.abs(err[sel]) < tol)
     assert abs(err[-1]) < 0.03
     assert r20.domain_spread < 0.01
+
+
+@pytest.mark.slow
+def test_quarter_point_embedded_slender_ellipse_matches_irwin():
+    # The exact reference for the slender shape: embedded a/c = 0.2 ellipse, front a/10
+    # (205k DOFs, ~80 s). Measured: -0.04...-0.43 % for 5-90 deg, -1.7 % at phi = 0 (the tip of
+    # the major axis, radius of curvature a^2/c = a/5, two elements); the SfePy route on the
+    # same mesh is -1.0...-1.2 % at 5-30 deg. The block (half-side 10 c) adds about +0.1 %.
+    # Tolerance 1 % for 5-90 deg (twice the largest measured error).
+    a, c = 0.2, 1.0
+    r = fem_embedded_crack_qp(a, c, SIG, front_size=a / 10)
+    err = r.K_I / embedded_ellipse_exact_k(SIG, a, c, r.phi) - 1
+    sel = r.phi >= np.deg2rad(5) - 1e-12
+    assert np.all(np.abs(err[sel]) < 0.01)
+    assert abs(err[0]) < 0.03
+    assert r.domain_spread < 0.01

@@ -17,8 +17,9 @@ independent discretisation (singular elements, curved front) and an independent 
 solver (scikit-fem, pyamg smoothed aggregation with the rigid-body modes), for the checks in
 docs/fracture-fem.md; the library's SIF source stays the SfePy route.
 
-Only the plate surface crack (:func:`fem_surface_crack_qp`) is offered: it is the case whose
-near-surface values needed a second opinion.
+Offered: the plate surface crack (:func:`fem_surface_crack_qp`, the case whose near-surface
+values needed a second opinion) and the embedded elliptical crack
+(:func:`fem_embedded_crack_qp`, to check this route against Irwin's exact solution).
 """
 
 from __future__ import annotations
@@ -27,17 +28,18 @@ import time
 
 import numpy as np
 
-from ..errors import SolverError, require
+from ..errors import CrackError, SolverError, require
 from .fem import (
     CrackFrontResult,
     EllipseFront,
+    _default_radii,
     _front_k,
     _spread,
     _surface_crack_setup,
 )
 from .fem_mesh import plate_crack_mesh
 
-__all__ = ["fem_surface_crack_qp", "quarter_point_mesh"]
+__all__ = ["fem_surface_crack_qp", "fem_embedded_crack_qp", "quarter_point_mesh"]
 
 
 def quarter_point_mesh(mesh, a: float, c: float, *, quarter_point: bool = True, tol: float = 1e-7):
@@ -144,6 +146,56 @@ def _rigid_modes(basis, free: np.ndarray) -> np.ndarray:
     return B
 
 
+def _solve_front(mesh, a, c, E, nu, fixed: dict[str, list[str]], traction, h, radii, phi,
+                 quarter_point: bool, rtol: float, where: str):
+    """Quarter-point P2 solve of a crack mesh and J/K at the stations.
+
+    ``fixed`` maps facet groups to fixed components (``"u^1"`` .. ``"u^3"``), ``traction(x)``
+    returns the (3, ...) traction on the ``load`` group [Pa]. Returns ``(J, K, info,
+    timings, n_dofs, n_cells)``.
+    """
+    from skfem import Basis, ElementTetP2, ElementVector, FacetBasis, LinearForm, asm
+    from skfem.models.elasticity import lame_parameters, linear_elasticity
+    import pyamg
+
+    t0 = time.perf_counter()
+    mq, m1, qinfo = quarter_point_mesh(mesh, a, c, quarter_point=quarter_point)
+    groups = _facet_groups(mesh, m1)
+    e = ElementVector(ElementTetP2())
+    basis = Basis(mq, e, intorder=4)
+    K = asm(linear_elasticity(*lame_parameters(E, nu)), basis)
+    fb = FacetBasis(mq, e, facets=groups["load"], intorder=4)
+    def load(v, w):
+        tr = traction(w.x)
+        return tr[0] * v[0] + tr[1] * v[1] + tr[2] * v[2]
+
+    F = asm(LinearForm(load), fb)
+    fixed_dofs = np.unique(np.concatenate(
+        [basis.get_dofs(groups[g]).all(comps) for g, comps in fixed.items()]))
+    free = np.setdiff1d(np.arange(basis.N), fixed_dofs)
+    Kff = K[free][:, free].tocsr()
+    t1 = time.perf_counter()
+    ml = pyamg.smoothed_aggregation_solver(
+        Kff, B=_rigid_modes(basis, free), symmetry="symmetric",
+        strength=("symmetric", {"theta": 0.0}), max_coarse=500, coarse_solver="splu", keep=False)
+    res: list[float] = []
+    bf = F[free]
+    uf = ml.solve(bf, tol=rtol, accel="cg", maxiter=3000, residuals=res)
+    rel = float(np.linalg.norm(bf - Kff @ uf) / np.linalg.norm(bf))
+    if not np.isfinite(rel) or rel > 100 * rtol:
+        raise SolverError(f"{where}: AMG-CG did not converge (relative residual {rel:.2e} after "
+                          f"{len(res)} iterations, {len(free)} free DOFs)")
+    u = np.zeros(basis.N)
+    u[free] = uf
+    t2 = time.perf_counter()
+    J, Kd, info = _front_k(_SkfemField(basis, E, nu), u, EllipseFront(a, c), h, radii, phi, E, nu)
+    t3 = time.perf_counter()
+    info = {"route": "skfem-quarter-point" if quarter_point else "skfem-p2",
+            "amg_iterations": len(res), "residual": rel, **qinfo, **info}
+    timings = {"assemble": t1 - t0, "solve": t2 - t1, "j_integral": t3 - t2}
+    return J, Kd, info, timings, int(basis.N), int(mq.t.shape[1])
+
+
 def fem_surface_crack_qp(
     t, b, a, c, sigma_t: float = 0.0, sigma_b: float = 0.0, E: float = 230e9, nu: float = 0.3,
     front_size: float | None = None, n_domains: int = 3, *, phi=None, length: float | None = None,
@@ -165,57 +217,65 @@ def fem_surface_crack_qp(
         SolverError: AMG-CG did not reach ``rtol``.
     """
     require("skfem", "stress")
-    from skfem import Basis, ElementTetP2, ElementVector, FacetBasis, LinearForm, asm
-    from skfem.models.elasticity import lame_parameters, linear_elasticity
-    import pyamg
-
     T0 = time.perf_counter()
     s = _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
                              far_size, "fem_surface_crack_qp")
     t, b, a, c, h, radii, L, far, phi = (s[k] for k in ("t", "b", "a", "c", "h", "radii", "L",
                                                         "far", "phi"))
     mesh = plate_crack_mesh(t, b, L, a, c, h, far_size=far, tube_radius=1.05 * radii.max())
-    mq, m1, qinfo = quarter_point_mesh(mesh, a, c, quarter_point=quarter_point)
-    groups = _facet_groups(mesh, m1)
     tm = time.perf_counter() - T0
-
-    t1 = time.perf_counter()
-    e = ElementVector(ElementTetP2())
-    basis = Basis(mq, e, intorder=4)
-    K = asm(linear_elasticity(*lame_parameters(E, nu)), basis)
     st, sb = float(sigma_t), float(sigma_b)
-    fb = FacetBasis(mq, e, facets=groups["load"], intorder=4)
-    F = asm(LinearForm(lambda v, w: (st + sb * (1.0 - 2.0 * w.x[2] / t)) * v[1]), fb)
-    fixed = np.unique(np.r_[basis.get_dofs(groups["sym_x"]).all(["u^1"]),
-                            basis.get_dofs(groups["ligament"]).all(["u^2"]),
-                            basis.get_dofs(groups["pin"]).all(["u^2", "u^3"])])
-    free = np.setdiff1d(np.arange(basis.N), fixed)
-    Kff = K[free][:, free].tocsr()
-    t2 = time.perf_counter()
-    ml = pyamg.smoothed_aggregation_solver(
-        Kff, B=_rigid_modes(basis, free), symmetry="symmetric",
-        strength=("symmetric", {"theta": 0.0}), max_coarse=500, coarse_solver="splu", keep=False)
-    res: list[float] = []
-    bf = F[free]
-    uf = ml.solve(bf, tol=rtol, accel="cg", maxiter=3000, residuals=res)
-    rel = float(np.linalg.norm(bf - Kff @ uf) / np.linalg.norm(bf))
-    if not np.isfinite(rel) or rel > 100 * rtol:
-        raise SolverError(f"fem_surface_crack_qp: AMG-CG did not converge (relative residual "
-                          f"{rel:.2e} after {len(res)} iterations, {len(free)} free DOFs)")
-    u = np.zeros(basis.N)
-    u[free] = uf
-    t3 = time.perf_counter()
-    field = _SkfemField(basis, E, nu)
-    J, Kd, info = _front_k(field, u, EllipseFront(a, c), h, radii, phi, E, nu)
-    tj = time.perf_counter() - t3
+
+    def traction(x):
+        return (0.0 * x[0], st + sb * (1.0 - 2.0 * x[2] / t), 0.0 * x[0])
+
+    J, Kd, info, tms, n_dofs, n_cells = _solve_front(
+        mesh, a, c, E, nu, {"sym_x": ["u^1"], "ligament": ["u^2"], "pin": ["u^2", "u^3"]},
+        traction, h, radii, phi, quarter_point, rtol, "fem_surface_crack_qp")
     Km = Kd.mean(0)
-    timings = {"mesh": tm, "assemble": t2 - t1, "solve": t3 - t2, "j_integral": tj,
-               "total": time.perf_counter() - T0}
     geom = {"t": t, "b": b, "a": a, "c": c, "length": L, "sigma_t": st, "sigma_b": sb, "E": E,
-            "nu": nu, "far_size": far, "route": "skfem-quarter-point" if quarter_point else
-            "skfem-p2", "amg_iterations": len(res), "residual": rel, **qinfo, **info}
+            "nu": nu, "far_size": far, **info}
     return CrackFrontResult(
         phi=phi, K_I=Km, K_I_per_domain=Kd, J=J, radii=radii, domain_spread=_spread(Kd),
-        k_deepest=float(Km[-1]), n_dofs=int(basis.N), n_cells=int(mq.t.shape[1]), front_size=h,
-        geometry=geom, timings=timings,
+        k_deepest=float(Km[-1]), n_dofs=n_dofs, n_cells=n_cells, front_size=h, geometry=geom,
+        timings={"mesh": tm, **tms, "total": time.perf_counter() - T0},
+    )
+
+
+def fem_embedded_crack_qp(
+    a: float, c: float, sigma: float = 100e6, E: float = 230e9, nu: float = 0.3,
+    front_size: float | None = None, n_domains: int = 3, *, box: float = 10.0,
+    far_size: float | None = None, phi=None, quarter_point: bool = True, rtol: float = 1e-10,
+) -> CrackFrontResult:
+    """:func:`~dipperdyn.fracture.fem.fem_embedded_crack` (eighth model of an elliptical crack
+    in a block, exact reference :func:`~dipperdyn.fracture.fem.embedded_ellipse_exact_k`) on
+    quarter-point isoparametric P2 tetrahedra: checks this route against an exact solution."""
+    require("skfem", "stress")
+    a, c = float(a), float(c)
+    if not (a > 0 and c > 0):
+        raise CrackError(f"fem_embedded_crack_qp: a and c must be > 0, got {a!r}, {c!r}")
+    T0 = time.perf_counter()
+    h = float(front_size or min(a, c) / 12)
+    radii = _default_radii(h, n_domains)
+    if radii.max() > 0.9 * min(a, c):
+        raise CrackError("fem_embedded_crack_qp: domain radius exceeds the crack size; refine")
+    Lb = box * max(a, c)
+    far = float(far_size or max(a, c))
+    mesh = plate_crack_mesh(Lb, Lb, Lb, a, c, h, far_size=far, tube_radius=1.05 * radii.max(),
+                            pin=False)
+    tm = time.perf_counter() - T0
+    if phi is None:
+        phi = np.deg2rad([0, 5, 10, 15, 22.5, 30, 45, 60, 75, 90])
+    phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
+    sg = float(sigma)
+    J, Kd, info, tms, n_dofs, n_cells = _solve_front(
+        mesh, a, c, E, nu, {"sym_x": ["u^1"], "ligament": ["u^2"], "surface": ["u^3"]},
+        lambda x: (0.0 * x[0], sg + 0.0 * x[0], 0.0 * x[0]), h, radii, phi, quarter_point, rtol,
+        "fem_embedded_crack_qp")
+    Km = Kd.mean(0)
+    return CrackFrontResult(
+        phi=phi, K_I=Km, K_I_per_domain=Kd, J=J, radii=radii, domain_spread=_spread(Kd),
+        k_deepest=float(Km[-1]), n_dofs=n_dofs, n_cells=n_cells, front_size=h,
+        geometry={"a": a, "c": c, "box": Lb, "sigma_t": sg, **info},
+        timings={"mesh": tm, **tms, "total": time.perf_counter() - T0},
     )
