@@ -32,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("--crack", required=True, help="crack preset: I..IX or rep-bottom/rep-side/rep-tooth")
     p.add_argument("--a0", required=True, help="initial crack length c with unit, e.g. 50mm, 2in")
     p.add_argument("--a-critical", default=None, help="critical crack length with unit (default: from --k-ic)")
-    p.add_argument("--sif", default="seed", help="SIF source: seed | newman-raju | fem (default seed)")
+    p.add_argument("--sif", default="seed", help="SIF source: seed | newman-raju | fem | fem-qp (default seed)")
     p.add_argument("--cycles-per-day", type=float, default=2800.0, help="digging cycles per day (default 2800, Diss. 7.3.2)")
     p.add_argument("--paris", type=_paris, default=(5.89e-12, 3.27),
                    help="C,m with C in (m/cycle)/(MPa*sqrt(m))^m (default 5.89e-12,3.27, Diss. (7.14))")

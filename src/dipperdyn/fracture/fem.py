@@ -877,7 +877,8 @@ def fem_center_crack(a: float, W: float, sigma: float = 100e6, E: float = 230e9,
 
 # ------------------------------------------------------------------------------ SIF source
 def fem_delta_k(crack, *, stress=None, aspect: float | None = None, points: str = "max",
-                sizes=None, front_size_ratio: float = 1 / 10, max_a_t: float = 0.8, **fem_options):
+                sizes=None, front_size_ratio: float = 1 / 10, max_a_t: float = 0.8,
+                route: str = "sfepy", **fem_options):
     """SIF-source factory ``"fem"``: ΔK(c) [MPa·sqrt(m)] of ``crack`` from FEM solves.
 
     FEM is far too slow to call at every size the life integral asks for, so ΔK is computed at
@@ -888,7 +889,10 @@ def fem_delta_k(crack, *, stress=None, aspect: float | None = None, points: str 
     ``points``: "max" (larger of the deepest point and the shallowest station, 5 degrees),
     "deepest" or "surface". The model plate half-width is capped at ``max(5 c, 3 t)`` (the
     Newman-Raju width factor of that cap is below 1.01). ``front_size_ratio``: front element
-    size / min(a, c, t - a). Extra options go to :func:`fem_surface_crack`.
+    size / min(a, c, t - a). ``route``: "sfepy" (:func:`fem_surface_crack`) or
+    "quarter-point" (:func:`~dipperdyn.fracture.fem_qp.fem_surface_crack_qp`, scikit-fem,
+    singular elements: about 1 % higher and converged at the default front size, twice the
+    time; the ``"fem-qp"`` source). Extra options go to the route's function.
     """
     from .sif import _max_valid_c, default_site_stress
 
@@ -897,6 +901,12 @@ def fem_delta_k(crack, *, stress=None, aspect: float | None = None, points: str 
     t, b = crack.thickness, crack.b
     if points not in ("max", "deepest", "surface"):
         raise CrackError(f"points must be 'max', 'deepest' or 'surface', got {points!r}")
+    if route == "sfepy":
+        solve = fem_surface_crack
+    elif route == "quarter-point":
+        from .fem_qp import fem_surface_crack_qp as solve
+    else:
+        raise ParameterError(f"fem_delta_k: route must be 'sfepy' or 'quarter-point', got {route!r}")
     cmax = _max_valid_c(k, t, b, max_a_t)
     cmax = min(cmax, 0.85 * t / k, 0.75 * b)
     if sizes is None:
@@ -908,8 +918,8 @@ def fem_delta_k(crack, *, stress=None, aspect: float | None = None, points: str 
         nd = int(fem_options.get("n_domains", 3))
         h = min(aa, cc, t - aa) * min(front_size_ratio, 0.85 / (2 + 2 * nd))  # domains must fit
         bm = min(b, max(5 * cc, 3 * t))  # model width cap: Newman-Raju f_w < 1.01 at c/b = 0.2
-        res = fem_surface_crack(t, bm, aa, cc, sigma_t=st.membrane, sigma_b=st.bending,
-                                front_size=h, **fem_options)
+        res = solve(t, bm, aa, cc, sigma_t=st.membrane, sigma_b=st.bending, front_size=h,
+                    **fem_options)
         kd, ks = res.k_deepest, float(res.K_I[0])
         vals.append({"max": max(kd, ks), "deepest": kd, "surface": ks}[points] / 1e6)
     lx, ly = np.log(sizes), np.log(np.asarray(vals))

@@ -31,6 +31,7 @@ import numpy as np
 from ..errors import CrackError, SolverError, require
 from .fem import (
     CrackFrontResult,
+    fem_delta_k,
     EllipseFront,
     _default_radii,
     _front_k,
@@ -39,7 +40,7 @@ from .fem import (
 )
 from .fem_mesh import plate_crack_mesh
 
-__all__ = ["fem_surface_crack_qp", "fem_embedded_crack_qp", "quarter_point_mesh"]
+__all__ = ["fem_surface_crack_qp", "fem_embedded_crack_qp", "fem_qp_delta_k", "quarter_point_mesh"]
 
 
 def quarter_point_mesh(mesh, a: float, c: float, *, quarter_point: bool = True, tol: float = 1e-7):
@@ -279,3 +280,9 @@ def fem_embedded_crack_qp(
         geometry={"a": a, "c": c, "box": Lb, "sigma_t": sg, **info},
         timings={"mesh": tm, **tms, "total": time.perf_counter() - T0},
     )
+
+
+def fem_qp_delta_k(crack, **options):
+    """SIF-source factory ``"fem-qp"``: :func:`~dipperdyn.fracture.fem.fem_delta_k` with
+    ``route="quarter-point"`` (ΔK(c) [MPa·sqrt(m)] from quarter-point solves at 5 sizes)."""
+    return fem_delta_k(crack, route="quarter-point", **options)

@@ -208,3 +208,6 @@ register_sif_source("seed", _seed_factory,
                     description="the dissertation's printed SIF polynomials (7.5)-(7.13)")
 register_sif_source("fem", module=FEM_MODULE, attr=FEM_FUNCTION,
                     description="finite-element J-integral route (issue 6, FEM part)")
+register_sif_source("fem-qp", module="dipperdyn.fracture.fem_qp", attr="fem_qp_delta_k",
+                    description="finite-element J-integral route on quarter-point elements "
+                                "(scikit-fem cross-check)")
