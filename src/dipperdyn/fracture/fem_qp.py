@@ -28,15 +28,15 @@ import time
 
 import numpy as np
 
-from ..errors import CrackError, SolverError, require
+from ..errors import CrackError, MeshError, SolverError, require
 from .fem import (
     CrackFrontResult,
-    fem_delta_k,
     EllipseFront,
     _default_radii,
     _front_k,
     _spread,
     _surface_crack_setup,
+    fem_delta_k,
 )
 from .fem_mesh import plate_crack_mesh
 
@@ -72,7 +72,7 @@ def quarter_point_mesh(mesh, a: float, c: float, *, quarter_point: bool = True, 
     scale = max(a, c)
     on = (np.abs(p[:, 1]) < tol * scale) & (np.abs((p[:, 0] / c) ** 2 + (p[:, 2] / a) ** 2 - 1) < tol)
     if not np.any(on):
-        raise SolverError("quarter_point_mesh: no mesh vertex lies on the crack front")
+        raise MeshError("quarter_point_mesh: no mesh vertex lies on the crack front")
     f0, f1 = on[e0], on[e1]
     one = np.nonzero(f0 ^ f1)[0]
     if quarter_point:
@@ -106,7 +106,7 @@ def _facet_groups(mesh, m1) -> dict[str, np.ndarray]:
             q = (tri[:, 0] * nv + tri[:, 1]) * nv + tri[:, 2]
             pos = np.searchsorted(code[order], q)
             if np.any(pos >= len(code)) or np.any(code[order][np.minimum(pos, len(code) - 1)] != q):
-                raise SolverError(f"quarter_point_mesh: facets of group '{name}' not in the mesh")
+                raise MeshError(f"quarter_point_mesh: facets of group '{name}' not in the mesh")
             out.setdefault(name, []).append(order[pos])
     return {k: np.concatenate(v) for k, v in out.items()}
 
@@ -119,7 +119,16 @@ class _SkfemField:
 
     def __init__(self, basis, E: float, nu: float):
         self.basis, self.E, self.nu = basis, E, nu
-        self.dof_coords = basis.mesh.doflocs.T  # node-major: DOF 3 k + i is u_i of node k
+        X = basis.doflocs  # (3, N), one column per DOF
+        comp = np.empty(basis.N, dtype=np.int64)
+        for i in range(3):
+            comp[basis.nodal_dofs[i]] = i
+            comp[basis.edge_dofs[i]] = i
+        # _opening_sign reads the DOF vector node-major (DOF 3 k + i = u_i of node k)
+        if not (np.array_equal(comp, np.tile(np.arange(3), basis.N // 3))
+                and np.array_equal(X[:, 0::3], X[:, 1::3])):
+            raise SolverError("fem_qp: scikit-fem DOFs are not interleaved per node")
+        self.dof_coords = X[:, 0::3].T
 
     def qp_coords(self):
         X = self.basis.mapping.F(self.basis.X)  # (3, n_cells, n_qp)
