@@ -129,6 +129,33 @@ def test_superposition_and_solvers_agree():
     np.testing.assert_allclose(slu.solve_dofs(f3), U[:, 2], atol=1e-10 * np.abs(U[:, 2]).max())
 
 
+def test_release_frees_the_pardiso_factor_and_the_model_still_solves(monkeypatch):
+    # PyPardiso's MKL factor is not returned by garbage collection (a loop of crack solves in
+    # one process grew by ~0.4 GB per solve): release() and __del__ free it explicitly.
+    pypardiso = pytest.importorskip("pypardiso")
+    freed = []
+    orig = pypardiso.PyPardisoSolver.free_memory
+
+    def spy(self, everything=False):
+        freed.append(everything)
+        return orig(self, everything=everything)
+
+    monkeypatch.setattr(pypardiso.PyPardisoSolver, "free_memory", spy)
+    m = box_mesh(1.0, 0.2, 0.3, 6, 2, 2)
+    model = StaticModel(m, E, NU, "xmin", solver="direct")
+    f = model.load_vector({"xmax": (0.0, 1e4, 0.0)})
+    u1 = model.solve_dofs(f)
+    model.release()
+    assert freed == [True]
+    u2 = model.solve_dofs(f)  # factorizes again
+    np.testing.assert_array_equal(u1, u2)  # same factorization, same numbers
+    del model
+    import gc
+
+    gc.collect()
+    assert freed == [True, True]  # __del__ freed the second factor
+
+
 def test_callable_loads_and_equilibrium_with_body_force():
     m = box_mesh(1.0, 0.2, 0.3, 5, 2, 2, origin=(0.5, 0.1, -0.15))
     rho, g = 7900.0, 9.81

@@ -1032,6 +1032,27 @@ class StaticModel:
             self._factor = ("amg", ml, None)
         self.timings["factorize"] = time.perf_counter() - t0
 
+    def release(self) -> None:
+        """Free the factorization (or AMG hierarchy); the next solve builds it again.
+
+        PyPardiso keeps its factor in MKL's memory, which garbage collection of the solver
+        object does not return (about 0.4 GB per 50k-DOF tetrahedral crack model; a loop of
+        solves in one process grew to 20 GB), so it is freed here explicitly, and by
+        ``__del__`` when the model is collected.
+        """
+        f, self._factor = self._factor, None
+        if f is not None and f[0] == "pardiso":
+            try:
+                f[1].free_memory(everything=True)
+            except Exception:  # pragma: no cover - a failed free must not mask the caller's error
+                log.warning("solve_static: could not free the PyPardiso factorization")
+
+    def __del__(self):
+        try:
+            self.release()
+        except Exception:  # pragma: no cover - interpreter shutdown
+            pass
+
     def solve_dofs(self, F: np.ndarray) -> np.ndarray:
         """Full DOF displacement vector(s) for nodal force vector(s) ``F`` (n_dof,) or (n_dof, k)."""
         self.factorize()
