@@ -407,19 +407,7 @@ def test_submodel_half_model_gradient_superposes_on_the_uniform_field():
     assert r.domain_spread < 0.01 and r0.domain_spread < 0.01
 
 
-def _total_memory_gb() -> float:
-    try:
-        import psutil
-
-        return psutil.virtual_memory().total / 2**30
-    except ImportError:  # pragma: no cover
-        return float("inf")
-
-
 @pytest.mark.slow
-@pytest.mark.skipif(_total_memory_gb() < 32,
-                    reason="needs more than the 24 GB of this machine: OOM-killed here in a full `-m slow` run "
-                           "(PyPardiso on the submodel plus the traction reference model); see docs/status.md")
 def test_submodel_matches_traction_model_and_is_frame_invariant():
     # Analytic uniform-tension field in an arbitrary frame (rotated, offset, plus a rigid
     # translation) vs the same field from a solved global model vs the traction-loaded quarter
