@@ -117,5 +117,6 @@ nav:
       - Stress mesh convergence: benchmarks/stress_convergence.md
       - Fracture: benchmarks/fracture.md
       - Finite-element SIF: benchmarks/fracture-fem.md
+      - FEM crack series: benchmarks/fracture-fem-series.md
       - Sweep runner: benchmarks/sweep.md
   - Status and open items: status.md
