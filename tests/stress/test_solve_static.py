@@ -133,11 +133,11 @@ def test_release_frees_the_pardiso_factor_and_the_model_still_solves(monkeypatch
     # PyPardiso's MKL factor is not returned by garbage collection (a loop of crack solves in
     # one process grew by ~0.4 GB per solve): release() and __del__ free it explicitly.
     pypardiso = pytest.importorskip("pypardiso")
-    freed = []
+    freed = []  # (solver object, everything) of every free in this process (kept alive: no id reuse)
     orig = pypardiso.PyPardisoSolver.free_memory
 
     def spy(self, everything=False):
-        freed.append(everything)
+        freed.append((self, everything))
         return orig(self, everything=everything)
 
     monkeypatch.setattr(pypardiso.PyPardisoSolver, "free_memory", spy)
@@ -145,15 +145,17 @@ def test_release_frees_the_pardiso_factor_and_the_model_still_solves(monkeypatch
     model = StaticModel(m, E, NU, "xmin", solver="direct")
     f = model.load_vector({"xmax": (0.0, 1e4, 0.0)})
     u1 = model.solve_dofs(f)
+    first = model._factor[1]
     model.release()
-    assert freed == [True]
+    assert any(o is first and e for o, e in freed)
     u2 = model.solve_dofs(f)  # factorizes again
     np.testing.assert_array_equal(u1, u2)  # same factorization, same numbers
+    second = model._factor[1]
     del model
     import gc
 
     gc.collect()
-    assert freed == [True, True]  # __del__ freed the second factor
+    assert any(o is second and e for o, e in freed)  # __del__ freed the second factor
 
 
 def test_callable_loads_and_equilibrium_with_body_force():

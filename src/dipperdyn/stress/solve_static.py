@@ -1040,17 +1040,21 @@ class StaticModel:
         solves in one process grew to 20 GB), so it is freed here explicitly, and by
         ``__del__`` when the model is collected.
         """
+        self._release(quiet=False)
+
+    def _release(self, quiet: bool) -> None:
         f, self._factor = self._factor, None
         if f is not None and f[0] == "pardiso":
             try:
                 f[1].free_memory(everything=True)
             except Exception:  # pragma: no cover - a failed free must not mask the caller's error
-                log.warning("solve_static: could not free the PyPardiso factorization")
+                if not quiet:
+                    log.warning("solve_static: could not free the PyPardiso factorization")
 
     def __del__(self):
         try:
-            self.release()
-        except Exception:  # pragma: no cover - interpreter shutdown
+            self._release(quiet=True)  # at interpreter shutdown MKL may already be gone
+        except Exception:  # pragma: no cover
             pass
 
     def solve_dofs(self, F: np.ndarray) -> np.ndarray:
