@@ -435,10 +435,12 @@ def _default_radii(h, n_domains):
 
 
 # ------------------------------------------------------------------------------ 3-D cracks
-DIRECT_DOFS = 200_000
+DIRECT_DOFS = 30_000
 """``solver="auto"`` of the 3-D crack models: PyPardiso up to this many DOFs, AMG-CG above.
-Lower than the stress module's limit: on a slender-crack tetrahedral mesh of 300k DOFs the
-direct factorization took 20 GB (killed), AMG-CG 2.3 GB and 44 s for the same K."""
+On the compact order-2 tetrahedral crack meshes pyamg smoothed aggregation (rigid-body near
+null space, CG) is faster than the PyPardiso factorization at every size measured, with the
+same K to 5 digits: solve 2.0 s against 3.1-3.5 s at 52k DOFs, 3.9 s against 6.8-7.4 s at 90k,
+12 s against 21 s at 192k (third session); the 2-D slabs (about 19k DOFs) stay direct."""
 
 
 def _estimate_dofs(mesh, order):
