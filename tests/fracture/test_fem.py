@@ -7,6 +7,8 @@ are in the ``slow`` tests (run with ``-m slow``). Measured values are in docs/fr
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import math
 
 import numpy as np
@@ -209,14 +211,22 @@ def test_input_errors():
         fem_edge_crack(1.2, 1.0)
 
 
-def test_registry_source_fem(monkeypatch):
-    # The "fem" SIF source: registered on import, factory contract factory(crack) -> dk(c).
-    # FEM replaced by Newman-Raju here (fast); the log-log interpolation between the
-    # computed sizes must reproduce the NR curve within 2 % between nodes (smooth, monotone).
+@pytest.mark.parametrize("source, module, function", [
+    ("fem", "dipperdyn.fracture.fem", "fem_surface_crack"),
+    pytest.param("fem-qp", "dipperdyn.fracture.fem_qp", "fem_surface_crack_qp",
+                 marks=pytest.mark.skipif(importlib.util.find_spec("skfem") is None,
+                                          reason="scikit-fem (stress extra) not installed")),
+])
+def test_registry_source_fem(monkeypatch, source, module, function):
+    # The "fem" SIF source (SfePy route) and "fem-qp" (fem_delta_k with the quarter-point
+    # route, lazy registry entry): factory contract factory(crack) -> dk(c). The route's solve
+    # is replaced by Newman-Raju here (fast): the factory must call it at the 5 sizes, and the
+    # log-log interpolation between them must reproduce the NR curve within 2 % between
+    # nodes (smooth, monotone).
     from dipperdyn.fracture import crack_preset, get_sif_source, sif_available
     from dipperdyn.fracture.sif import newman_raju_delta_k
 
-    assert sif_available("fem")
+    assert sif_available(source)
     calls = []
 
     class _Fake:
@@ -228,9 +238,9 @@ def test_registry_source_fem(monkeypatch):
         calls.append((a, c))
         return _Fake(t, b, a, c, sigma_t, sigma_b)
 
-    monkeypatch.setattr(fem, "fem_surface_crack", fake)
+    monkeypatch.setattr(importlib.import_module(module), function, fake)
     cr = crack_preset("I")
-    dk = get_sif_source("fem")(cr, points="deepest")
+    dk = get_sif_source(source)(cr, points="deepest")
     assert len(calls) == 5
     ref = newman_raju_delta_k(cr, points="deepest")
     c = np.geomspace(dk.sizes[0], dk.sizes[-1], 20)

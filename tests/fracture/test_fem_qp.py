@@ -128,35 +128,11 @@ def test_quarter_point_embedded_slender_ellipse_matches_irwin():
     assert r.domain_spread < 0.01
 
 
-def test_registry_source_fem_qp(monkeypatch):
-    # "fem-qp": fem_delta_k with the quarter-point route (lazy registry entry). The solve is
-    # replaced by Newman-Raju (fast); the factory must call the quarter-point function at the
-    # 5 sizes and interpolate it (2 %, as for the "fem" source).
-    from dipperdyn.fracture import crack_preset, get_sif_source, sif_available
-    from dipperdyn.fracture import fem_qp
-    from dipperdyn.fracture.sif import newman_raju_delta_k
-
-    assert sif_available("fem-qp")
-    calls = []
-
-    class _Fake:
-        def __init__(self, t, b, a, c, sigma_t, sigma_b):
-            self.k_deepest = float(newman_raju(a, c, t, b, np.pi / 2, sigma_t, sigma_b))
-            self.K_I = np.array([float(newman_raju(a, c, t, b, np.deg2rad(5), sigma_t, sigma_b))])
-
-    def fake(t, b, a, c, sigma_t=0.0, sigma_b=0.0, front_size=None, **kw):
-        calls.append((a, c))
-        return _Fake(t, b, a, c, sigma_t, sigma_b)
-
-    monkeypatch.setattr(fem_qp, "fem_surface_crack_qp", fake)
-    cr = crack_preset("I")
-    dk = get_sif_source("fem-qp")(cr, points="deepest")
-    assert len(calls) == 5
-    ref = newman_raju_delta_k(cr, points="deepest")
-    c = np.geomspace(dk.sizes[0], dk.sizes[-1], 20)
-    assert np.allclose(dk(c), ref(c), rtol=0.02)
+def test_fem_delta_k_rejects_an_unknown_route():
+    # the "fem-qp" source itself is checked with "fem" in test_fem.py::test_registry_source_fem
     from dipperdyn.errors import ParameterError
+    from dipperdyn.fracture import crack_preset
     from dipperdyn.fracture.fem import fem_delta_k
 
     with pytest.raises(ParameterError, match="route"):
-        fem_delta_k(cr, route="ansys")
+        fem_delta_k(crack_preset("I"), route="ansys")

@@ -466,8 +466,8 @@ def _solve_3d(mesh, E, nu, fixed, tractions, order, solver):
 
 def _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
                          far_size, where: str) -> dict:
-    """Checked dimensions, front size h, domain radii, plate half-length L, far size and
-    stations phi of the plate surface-crack models (:func:`fem_surface_crack` and the
+    """Checked dimensions, front size h, domain radii, plate half-length L, far size,
+    stations phi and the gmsh mesh of the plate surface-crack models (:func:`fem_surface_crack` and the
     quarter-point cross-check :func:`~dipperdyn.fracture.fem_qp.fem_surface_crack_qp`)."""
     if b is None or a is None or c is None:
         raise ParameterError(f"{where}: t, b, a and c are required")
@@ -492,9 +492,11 @@ def _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, ph
     phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
     if np.any(phi < 0) or np.any(phi > np.pi / 2):
         raise ParameterError(f"{where}: phi must lie in [0, pi/2]")
-    return {"t": t, "b": b, "a": a, "c": c, "h": h, "radii": radii,
-            "L": float(length or max(b, 2.5 * t, 3 * c)),
-            "far": float(far_size or min(t, c + t) / 3), "phi": phi}
+    L = float(length or max(b, 2.5 * t, 3 * c))
+    far = float(far_size or min(t, c + t) / 3)
+    mesh = plate_crack_mesh(t, b, L, a, c, h, far_size=far, tube_radius=1.05 * radii.max())
+    return {"t": t, "b": b, "a": a, "c": c, "h": h, "radii": radii, "L": L, "far": far,
+            "phi": phi, "mesh": mesh}
 
 
 def fem_surface_crack(
@@ -534,9 +536,8 @@ def fem_surface_crack(
     T0 = time.perf_counter()
     s = _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
                              far_size, "fem_surface_crack")
-    t, b, a, c, h, radii, L, far, phi = (s[k] for k in ("t", "b", "a", "c", "h", "radii", "L",
-                                                        "far", "phi"))
-    mesh = plate_crack_mesh(t, b, L, a, c, h, far_size=far, tube_radius=1.05 * radii.max())
+    t, b, a, c, h, radii, L, far, phi, mesh = (
+        s[k] for k in ("t", "b", "a", "c", "h", "radii", "L", "far", "phi", "mesh"))
     tm = time.perf_counter() - T0
     st, sb = float(sigma_t), float(sigma_b)
 
@@ -576,6 +577,27 @@ def embedded_ellipse_exact_k(sigma: float, a: float, c: float, phi):
     return sigma * np.sqrt(np.pi * min(a, c)) / ellipe(1 - r * r) * ang
 
 
+def _embedded_crack_setup(a, c, front_size, n_domains, box, far_size, phi, where: str) -> dict:
+    """Checked semi-axes, front size h, domain radii, block half-side, stations phi and the
+    gmsh mesh of the embedded-crack models (:func:`fem_embedded_crack` and
+    :func:`~dipperdyn.fracture.fem_qp.fem_embedded_crack_qp`)."""
+    a, c = float(a), float(c)
+    if not (a > 0 and c > 0):
+        raise CrackError(f"{where}: a and c must be > 0, got {a!r}, {c!r}")
+    h = float(front_size or min(a, c) / 12)
+    radii = _default_radii(h, n_domains)
+    if radii.max() > 0.9 * min(a, c):
+        raise CrackError(f"{where}: domain radius exceeds the crack size; refine")
+    Lb = box * max(a, c)
+    far = float(far_size or max(a, c))
+    mesh = plate_crack_mesh(Lb, Lb, Lb, a, c, h, far_size=far, tube_radius=1.05 * radii.max(),
+                            pin=False)
+    if phi is None:
+        phi = np.deg2rad([0, 5, 10, 15, 22.5, 30, 45, 60, 75, 90])
+    phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
+    return {"a": a, "c": c, "h": h, "radii": radii, "box": Lb, "phi": phi, "mesh": mesh}
+
+
 def fem_embedded_crack(
     a: float, c: float, sigma: float = 100e6, E: float = 230e9, nu: float = 0.3,
     front_size: float | None = None, n_domains: int = 3, order: int = 2, *,
@@ -585,25 +607,14 @@ def fem_embedded_crack(
     block of half-side ``box * max(a, c)`` under remote tension ``sigma`` (eighth model: planes
     x = 0, y = 0 (crack plane), z = 0 symmetric). Exact (infinite body):
     :func:`embedded_ellipse_exact_k`; the finite block adds about +0.1 % at box = 10."""
-    a, c = float(a), float(c)
-    if not (a > 0 and c > 0):
-        raise CrackError(f"fem_embedded_crack: a and c must be > 0, got {a!r}, {c!r}")
     T0 = time.perf_counter()
-    h = float(front_size or min(a, c) / 12)
-    radii = _default_radii(h, n_domains)
-    if radii.max() > 0.9 * min(a, c):
-        raise CrackError("fem_embedded_crack: domain radius exceeds the crack size; refine")
-    Lb = box * max(a, c)
-    far = float(far_size or max(a, c))
-    mesh = plate_crack_mesh(Lb, Lb, Lb, a, c, h, far_size=far, tube_radius=1.05 * radii.max(),
-                            pin=False)
+    s = _embedded_crack_setup(a, c, front_size, n_domains, box, far_size, phi,
+                              "fem_embedded_crack")
+    a, c, h, radii, Lb, phi, mesh = (s[k] for k in ("a", "c", "h", "radii", "box", "phi", "mesh"))
     tm = time.perf_counter() - T0
     fixed = {"sym_x": "x", "ligament": "y", "surface": "z"}
     model, dofs, tms = _solve_3d(mesh, E, nu, fixed, {"load": (0.0, float(sigma), 0.0)}, order, solver)
     front = EllipseFront(a, c)
-    if phi is None:
-        phi = np.deg2rad([0, 5, 10, 15, 22.5, 30, 45, 60, 75, 90])
-    phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
     t3 = time.perf_counter()
     J, K, info = _front_k(model, dofs, front, h, radii, phi, E, nu)
     tj = time.perf_counter() - t3

@@ -28,17 +28,17 @@ import time
 
 import numpy as np
 
-from ..errors import CrackError, MeshError, SolverError, require
+from ..errors import MeshError, SolverError, require
+from ..stress.solve_static import _rigid_mode_rows
 from .fem import (
     CrackFrontResult,
     EllipseFront,
-    _default_radii,
+    _embedded_crack_setup,
     _front_k,
     _spread,
     _surface_crack_setup,
     fem_delta_k,
 )
-from .fem_mesh import plate_crack_mesh
 
 __all__ = ["fem_surface_crack_qp", "fem_embedded_crack_qp", "fem_qp_delta_k", "quarter_point_mesh"]
 
@@ -138,22 +138,12 @@ class _SkfemField:
         g = np.asarray(self.basis.interpolate(np.asarray(dofs)).grad)  # (3, 3, cells, qp)
         return np.moveaxis(g, (0, 1), (-2, -1))
 
-
-def _rigid_modes(basis, free: np.ndarray) -> np.ndarray:
-    """(n_free, 6) translations and rotations of the free DOFs (pyamg near-null space)."""
-    n = basis.N
-    comp = np.empty(n, dtype=np.int64)
-    for i in range(3):
-        comp[basis.nodal_dofs[i]] = i
-        comp[basis.edge_dofs[i]] = i
-    X = basis.doflocs.T[free]
-    cf = comp[free]
-    B = np.zeros((len(free), 6))
-    B[np.arange(len(free)), cf] = 1.0
-    for k, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):  # rotation in the (i, j) plane
-        B[cf == i, 3 + k] = -X[cf == i, j]
-        B[cf == j, 3 + k] = X[cf == j, i]
-    return B
+    def rigid_body_modes(self, free: np.ndarray) -> np.ndarray:
+        """(n_free, 6) translations and rotations of the free DOFs (pyamg near-null space),
+        as :meth:`~dipperdyn.stress.solve_static.StaticModel.rigid_body_modes`."""
+        x = self.dof_coords
+        B = _rigid_mode_rows(np.repeat(x, 3, axis=0), np.tile(np.arange(3), len(x)))
+        return B[free]
 
 
 def _solve_front(mesh, a, c, E, nu, fixed: dict[str, list[str]], traction, h, radii, phi,
@@ -175,6 +165,7 @@ def _solve_front(mesh, a, c, E, nu, fixed: dict[str, list[str]], traction, h, ra
     basis = Basis(mq, e, intorder=4)
     K = asm(linear_elasticity(*lame_parameters(E, nu)), basis)
     fb = FacetBasis(mq, e, facets=groups["load"], intorder=4)
+
     def load(v, w):
         tr = traction(w.x)
         return tr[0] * v[0] + tr[1] * v[1] + tr[2] * v[2]
@@ -184,9 +175,10 @@ def _solve_front(mesh, a, c, E, nu, fixed: dict[str, list[str]], traction, h, ra
         [basis.get_dofs(groups[g]).all(comps) for g, comps in fixed.items()]))
     free = np.setdiff1d(np.arange(basis.N), fixed_dofs)
     Kff = K[free][:, free].tocsr()
+    field = _SkfemField(basis, E, nu)
     t1 = time.perf_counter()
     ml = pyamg.smoothed_aggregation_solver(
-        Kff, B=_rigid_modes(basis, free), symmetry="symmetric",
+        Kff, B=field.rigid_body_modes(free), symmetry="symmetric",
         strength=("symmetric", {"theta": 0.0}), max_coarse=500, coarse_solver="splu", keep=False)
     res: list[float] = []
     bf = F[free]
@@ -198,7 +190,7 @@ def _solve_front(mesh, a, c, E, nu, fixed: dict[str, list[str]], traction, h, ra
     u = np.zeros(basis.N)
     u[free] = uf
     t2 = time.perf_counter()
-    J, Kd, info = _front_k(_SkfemField(basis, E, nu), u, EllipseFront(a, c), h, radii, phi, E, nu)
+    J, Kd, info = _front_k(field, u, EllipseFront(a, c), h, radii, phi, E, nu)
     t3 = time.perf_counter()
     info = {"route": "skfem-quarter-point" if quarter_point else "skfem-p2",
             "amg_iterations": len(res), "residual": rel, **qinfo, **info}
@@ -230,9 +222,8 @@ def fem_surface_crack_qp(
     T0 = time.perf_counter()
     s = _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, phi, length,
                              far_size, "fem_surface_crack_qp")
-    t, b, a, c, h, radii, L, far, phi = (s[k] for k in ("t", "b", "a", "c", "h", "radii", "L",
-                                                        "far", "phi"))
-    mesh = plate_crack_mesh(t, b, L, a, c, h, far_size=far, tube_radius=1.05 * radii.max())
+    t, b, a, c, h, radii, L, far, phi, mesh = (
+        s[k] for k in ("t", "b", "a", "c", "h", "radii", "L", "far", "phi", "mesh"))
     tm = time.perf_counter() - T0
     st, sb = float(sigma_t), float(sigma_b)
 
@@ -261,22 +252,11 @@ def fem_embedded_crack_qp(
     in a block, exact reference :func:`~dipperdyn.fracture.fem.embedded_ellipse_exact_k`) on
     quarter-point isoparametric P2 tetrahedra: checks this route against an exact solution."""
     require("skfem", "stress")
-    a, c = float(a), float(c)
-    if not (a > 0 and c > 0):
-        raise CrackError(f"fem_embedded_crack_qp: a and c must be > 0, got {a!r}, {c!r}")
     T0 = time.perf_counter()
-    h = float(front_size or min(a, c) / 12)
-    radii = _default_radii(h, n_domains)
-    if radii.max() > 0.9 * min(a, c):
-        raise CrackError("fem_embedded_crack_qp: domain radius exceeds the crack size; refine")
-    Lb = box * max(a, c)
-    far = float(far_size or max(a, c))
-    mesh = plate_crack_mesh(Lb, Lb, Lb, a, c, h, far_size=far, tube_radius=1.05 * radii.max(),
-                            pin=False)
+    s = _embedded_crack_setup(a, c, front_size, n_domains, box, far_size, phi,
+                              "fem_embedded_crack_qp")
+    a, c, h, radii, Lb, phi, mesh = (s[k] for k in ("a", "c", "h", "radii", "box", "phi", "mesh"))
     tm = time.perf_counter() - T0
-    if phi is None:
-        phi = np.deg2rad([0, 5, 10, 15, 22.5, 30, 45, 60, 75, 90])
-    phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
     sg = float(sigma)
     J, Kd, info, tms, n_dofs, n_cells = _solve_front(
         mesh, a, c, E, nu, {"sym_x": ["u^1"], "ligament": ["u^2"], "surface": ["u^3"]},
