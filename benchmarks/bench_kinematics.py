@@ -10,7 +10,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).parent))

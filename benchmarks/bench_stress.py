@@ -33,7 +33,7 @@ def _compare_amg(dm, model, shovel, g) -> list[str]:
     t_all = time.perf_counter() - t0
     ta = am.timings
     info = am.model.amg_info
-    n, k = am.F.shape[0], am.F.shape[1]
+    k = am.F.shape[1]
     mem_amg = info["memory"] + 6 * len(am.model._free) * k * 8.0
     du = np.abs(am.U - model.U).max(0) / np.abs(model.U).max(0)
     pk_d = np.array([sm.cell_stress_summary(model.U[:, j])[1].max() for j in range(k)])

@@ -17,7 +17,6 @@ import argparse
 import time
 from pathlib import Path
 
-import numpy as np
 
 PROBES = {
     # tip frame [m]; W/2 = 2.312, inner length 3.0, height 2.05

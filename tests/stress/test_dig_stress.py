@@ -92,9 +92,6 @@ def test_superposition_equals_direct_solve(small_dipper_model, result):
 
 def _loads_as_fields(sm, c):
     """Re-create the summed physical loads of one step as traction/body-force callables."""
-    import types
-
-    m = sm.model
     # Rebuild by combining the unit cases' callables is internal; instead use the nodal vector
     # identity: tractions per region are linear, so evaluate each unit's traction at x.
     units = sm._unit_defs if hasattr(sm, "_unit_defs") else None

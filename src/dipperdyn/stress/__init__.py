@@ -24,7 +24,7 @@ from .dig_stress import DigStressResult, DipperStressModel, Steel, dig_stress  #
 __all__ = [
     "solve_static", "StaticModel", "StaticResult", "Reaction", "LoadCase", "von_mises",
     "DipperGeometry", "load_dipper_geometry", "build_dipper", "mesh_dipper",
-    "dig_stress", "DigStressResult", "Steel",
+    "dig_stress", "DigStressResult", "DipperStressModel", "Steel",
 ]
 
 _LAZY = {

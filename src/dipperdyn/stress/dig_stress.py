@@ -110,7 +110,6 @@ class DipperStressModel:
     def _build_units(self):
         m = self.model
         t0 = time.perf_counter()
-        sides = ["side_right_inner"] + ([] if self.half else ["side_left_inner"])
         Ab, cb = _plane_stats(m, "bottom_inner")
         Ak, ck = _plane_stats(m, "back_inner")
         As, cs = _plane_stats(m, "side_right_inner")

@@ -472,7 +472,7 @@ def rigid_body_prolongator(
     Bl = _rigid_mode_rows(r, comp)
     order = np.argsort(a, kind="stable")
     start = np.r_[0, np.cumsum(np.bincount(a, minlength=na))]
-    rows, cols, vals = [], [], []
+    rows = []
     ncol = np.zeros(na, dtype=np.int64)
     sizes = np.diff(start)
     for sz in np.unique(sizes):  # batched SVDs of the aggregates of one size

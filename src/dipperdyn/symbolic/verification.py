@@ -28,7 +28,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..params import ShovelParams
-from . import PARAM_NAMES, SYMBOLS, _STATE_SYMBOLS, derive, newton_euler
+from . import PARAM_NAMES, derive, newton_euler
 
 __all__ = ["build_report", "render_markdown", "render_json", "dissertation_variant", "MATCH_RTOL"]
 
