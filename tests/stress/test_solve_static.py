@@ -345,6 +345,75 @@ def test_amg_not_converged_raises():
         a.solve_dofs(a.load_vector({"zmax": (0.0, 0.0, -1e4)}))
 
 
+@pytest.mark.parametrize("threads", [1, 2, 3, 7])
+def test_row_block_matrix_equals_the_plain_product(threads):
+    import scipy.sparse as sps
+
+    from dipperdyn.stress.solve_static import RowBlockMatrix
+
+    rng = np.random.default_rng(3)
+    A = sps.random(50, 40, density=0.1, format="csr", random_state=rng)
+    A = sps.csr_matrix(A.toarray() * (np.arange(50) % 5 != 0)[:, None])  # some empty rows
+    M = RowBlockMatrix(A, threads)
+    assert M.threads == threads  # balanced cuts, one block per thread
+    assert all(np.shares_memory(B.data, A.data) for _, _, B in M.blocks)  # views, no copy
+    X, R = rng.standard_normal((40, 6)), rng.standard_normal((50, 6))
+    # each row is computed by the same kernel as in the whole product: equal to round-off
+    np.testing.assert_allclose(M @ X, A @ X, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(M @ X[:, 0], A @ X[:, 0], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(M.residual(R, X), R - A @ X, rtol=0, atol=1e-14)
+    out = R.copy()
+    M.add_product(X, out)
+    np.testing.assert_allclose(out, R + A @ X, rtol=0, atol=1e-14)
+
+
+def _row_block_product_in_child(M, X, expected):
+    import sys
+
+    sys.exit(0 if np.allclose(M @ X, expected, rtol=1e-14, atol=0) else 3)
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="needs fork")
+def test_row_block_matrix_works_in_a_forked_child():
+    import multiprocessing as mp
+
+    import scipy.sparse as sps
+
+    from dipperdyn.stress.solve_static import RowBlockMatrix
+
+    A = sps.random(400, 400, density=0.02, format="csr", random_state=np.random.default_rng(5))
+    M, X = RowBlockMatrix(A, 2), np.ones((400, 3))
+    M @ X  # the pool's threads exist in the parent now; a forked child has none of them
+    p = mp.get_context("fork").Process(target=_row_block_product_in_child, args=(M, X, A @ X))
+    p.start()
+    p.join(60)
+    alive = p.is_alive()
+    if alive:
+        p.kill()
+    assert not alive and p.exitcode == 0  # not hung on the parent's dead pool, right answer
+
+
+def test_two_level_preconditioner_threads_do_not_change_it():
+    from dipperdyn.stress.solve_static import (
+        TwoLevelPreconditioner, hex_column_aggregates, rigid_body_prolongator)
+
+    a = StaticModel(_thin_plate(), E, NU, "xmin", solver="amg")
+    a.factorize()
+    agg = hex_column_aggregates(a.cell_dofs, a._ref_coords, a.dof_coords, a.order)
+    T = rigid_body_prolongator(agg, a._free, a.dof_coords)
+    R = np.random.default_rng(4).standard_normal((a.n_free, 3))
+    Z1 = TwoLevelPreconditioner(a._Kff, T, agg[a._free // 3], threads=1)(R)
+    Z2 = TwoLevelPreconditioner(a._Kff, T, agg[a._free // 3], threads=2)(R)
+    # row blocks change no arithmetic (only the coarse solve's own threads could): round-off
+    np.testing.assert_allclose(Z2, Z1, rtol=0, atol=1e-12 * np.abs(Z1).max())
+    # symmetric: <M x, y> = <x, M y>, to round-off of cond(K) ~ 1e9 systems
+    P = TwoLevelPreconditioner(a._Kff, T, agg[a._free // 3])
+    x, y = R[:, 0], R[:, 1]
+    assert abs(x @ P(y[:, None])[:, 0] - y @ P(x[:, None])[:, 0]) <= 1e-10 * abs(x @ P(x[:, None])[:, 0])
+    with pytest.raises(ParameterError, match="sweeps must be >= 1"):
+        TwoLevelPreconditioner(a._Kff, T, agg[a._free // 3], sweeps=0)
+
+
 def test_direct_memory_estimate_matches_measured_pardiso():
     from dipperdyn.stress.solve_static import direct_memory_estimate
 

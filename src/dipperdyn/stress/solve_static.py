@@ -21,7 +21,9 @@ forces per unit volume [N/m³]. Reactions are what the support exerts on the bod
 from __future__ import annotations
 
 import logging
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field as dc_field
 from typing import Callable, Mapping, Sequence
 
@@ -539,6 +541,101 @@ def aggregate_block_inverse(K: sps.csr_matrix, a: np.ndarray) -> sps.csr_matrix:
     return D
 
 
+def sparse_threads() -> int:
+    """Threads for the AMG-CG sparse products: the CPUs this process may use, at most 8."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        n = os.cpu_count() or 1
+    return max(1, min(8, n))
+
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+if hasattr(os, "register_at_fork"):  # a forked child has the pools but not their threads
+    os.register_at_fork(after_in_child=_POOLS.clear)
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    if threads not in _POOLS:
+        _POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="dipperdyn-spmm")
+    return _POOLS[threads]
+
+
+class RowBlockMatrix:
+    """A CSR matrix whose products with dense blocks run on row blocks in threads.
+
+    SciPy's sparse-times-dense kernels release the GIL, so ``threads`` row blocks of about equal
+    non-zeros are multiplied at once (1.9x on this 2-core machine for one 300k-row product).
+    The blocks are views of the matrix's arrays: no copy of the matrix is made.
+
+    Args:
+        A: (n, m) CSR matrix.
+        threads: number of row blocks and threads (1: the plain product).
+    """
+
+    def __init__(self, A: sps.csr_matrix, threads: int = 1) -> None:
+        A = A if sps.isspmatrix_csr(A) else sps.csr_matrix(A)
+        self.matrix, self.shape, self.nnz = A, A.shape, A.nnz
+        n = A.shape[0]
+        threads = max(1, min(int(threads), n))
+        cuts = np.unique(np.r_[0, np.searchsorted(A.indptr, np.linspace(0, A.nnz, threads + 1)[1:-1]), n])
+        self.blocks: list[tuple[int, int, sps.csr_matrix]] = []
+        for r0, r1 in zip(cuts[:-1], cuts[1:]):
+            s0, s1 = A.indptr[r0], A.indptr[r1]
+            # set the arrays directly: SciPy's constructor copies a view of less than half its
+            # base array (``_prune_array``), which would duplicate the matrix
+            B = sps.csr_matrix((int(r1 - r0), A.shape[1]), dtype=A.dtype)
+            B.data, B.indices = A.data[s0:s1], A.indices[s0:s1]
+            B.indptr = (A.indptr[r0:r1 + 1] - s0).astype(A.indptr.dtype)
+            self.blocks.append((int(r0), int(r1), B))
+        self.threads = len(self.blocks)
+
+    def _run(self, job: Callable[[int, int, sps.csr_matrix], None]) -> None:
+        if self.threads == 1:
+            r0, r1, B = self.blocks[0]
+            job(r0, r1, B)
+            return
+        for f in [_pool(self.threads).submit(job, *b) for b in self.blocks]:
+            f.result()
+
+    def _out(self, X: np.ndarray) -> np.ndarray:
+        dtype = np.result_type(self.matrix.dtype, X.dtype)
+        return np.empty((self.shape[0],) + X.shape[1:], dtype=dtype)
+
+    def __matmul__(self, X: np.ndarray) -> np.ndarray:
+        """``A @ X``."""
+        X = np.asarray(X)
+        if self.threads == 1:
+            return self.matrix @ X
+        out = self._out(X)
+
+        def job(r0: int, r1: int, B: sps.csr_matrix) -> None:
+            out[r0:r1] = B @ X
+
+        self._run(job)
+        return out
+
+    def residual(self, R: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """``R - A @ X``, the subtraction done in the threads too."""
+        X = np.asarray(X)
+        out = self._out(X)
+
+        def job(r0: int, r1: int, B: sps.csr_matrix) -> None:
+            np.subtract(R[r0:r1], B @ X, out=out[r0:r1])
+
+        self._run(job)
+        return out
+
+    def add_product(self, X: np.ndarray, out: np.ndarray) -> None:
+        """``out += A @ X`` in place."""
+        X = np.asarray(X)
+
+        def job(r0: int, r1: int, B: sps.csr_matrix) -> None:
+            out[r0:r1] += B @ X
+
+        self._run(job)
+
+
 class TwoLevelPreconditioner:
     """Symmetric two-level preconditioner: aggregate-block Jacobi smoothing + coarse solve.
 
@@ -549,12 +646,19 @@ class TwoLevelPreconditioner:
     right-hand sides are smoothed together. The coarse matrix is factorized once (PyPardiso,
     SPD; SciPy SuperLU if PyPardiso is missing).
 
+    The products with ``K`` and the block inverse, which bound the cost (``2 sweeps`` products
+    with ``K`` per application), run on row blocks in ``threads`` threads
+    (:class:`RowBlockMatrix`; 1.6-1.7x faster block CG on this 2-core machine). Carrying the
+    residual along with a precomputed ``K T`` saved only 3-8 % for 2x the memory, and a float32
+    smoother nothing measurable, so neither is used.
+
     Args:
         K: (n, n) SPD free-DOF stiffness, CSR with sorted indices.
         T: (n, n_c) tentative prolongator (:func:`rigid_body_prolongator`).
         dof_aggregate: (n,) aggregate of each free DOF (the smoother's blocks).
         sweeps: smoothing sweeps before and after the coarse correction.
         omega: block-Jacobi damping.
+        threads: threads of the sparse products (default: :func:`sparse_threads`).
     """
 
     def __init__(
@@ -564,15 +668,21 @@ class TwoLevelPreconditioner:
         dof_aggregate: np.ndarray,
         sweeps: int = 2,
         omega: float = AMG_OMEGA,
+        threads: int | None = None,
     ) -> None:
-        self.K, self.T, self.sweeps, self.omega = K, T, int(sweeps), float(omega)
-        self.TT = T.T.tocsr()
-        self.Dinv = aggregate_block_inverse(K, np.asarray(dof_aggregate))
-        Ac = (self.TT @ K @ T).tocsr()
+        if int(sweeps) < 1:
+            raise ParameterError(f"TwoLevelPreconditioner: sweeps must be >= 1, got {sweeps}")
+        self.sweeps, self.omega = int(sweeps), float(omega)
+        Dinv = aggregate_block_inverse(K, np.asarray(dof_aggregate))
+        Ac = (T.T @ K @ T).tocsr()
         Ac = 0.5 * (Ac + Ac.T)
         Ac.sort_indices()
         self.n_coarse = Ac.shape[0]
         self.coarse_nnz = Ac.nnz
+
+        th = sparse_threads() if threads is None else int(threads)
+        self.K, self._wD = RowBlockMatrix(K, th), RowBlockMatrix(self.omega * Dinv, th)
+        self.T, self.TT = T, T.T.tocsr()
         try:
             import pypardiso
 
@@ -588,10 +698,12 @@ class TwoLevelPreconditioner:
             lu = splu(Ac.tocsc())
             self._coarse = ("superlu", lu, None)
             self.coarse_memory = float((lu.L.nnz + lu.U.nnz) * 12)
-        self.memory = self.coarse_memory + 12.0 * (T.nnz + self.Dinv.nnz)
+        self.memory = self.coarse_memory + 12.0 * (2 * T.nnz + Dinv.nnz)
         """Bytes held: coarse factor, prolongator (and its transpose) and block inverse."""
 
     def coarse_solve(self, rc: np.ndarray) -> np.ndarray:
+        """``(T^T K T)^-1 rc`` in float64, rc (n_c, k)."""
+        rc = np.asfortranarray(rc, dtype=np.float64)
         kind, obj, U = self._coarse
         if kind == "pardiso":
             return np.asarray(obj.solve(U, rc)).reshape(rc.shape)
@@ -599,18 +711,19 @@ class TwoLevelPreconditioner:
 
     def __call__(self, R: np.ndarray) -> np.ndarray:
         """Apply ``M`` to residuals ``R`` (n, k)."""
-        K, D, w = self.K, self.Dinv, self.omega
-        Z = w * (D @ R)
+        K, wD = self.K, self._wD
+        R = np.asarray(R)
+        Z = wD @ R
         for _ in range(self.sweeps - 1):
-            Z += w * (D @ (R - K @ Z))
-        Z += self.T @ self.coarse_solve(np.asfortranarray(self.TT @ (R - K @ Z)))
+            wD.add_product(K.residual(R, Z), Z)
+        Z += self.T @ self.coarse_solve(self.TT @ K.residual(R, Z))
         for _ in range(self.sweeps):
-            Z += w * (D @ (R - K @ Z))
+            wD.add_product(K.residual(R, Z), Z)
         return Z
 
 
 def block_pcg(
-    K: sps.csr_matrix,
+    K: sps.csr_matrix | RowBlockMatrix,
     B: np.ndarray,
     prec: Callable[[np.ndarray], np.ndarray],
     rtol: float | np.ndarray,
@@ -639,25 +752,30 @@ def block_pcg(
     Z = np.zeros((n, k))
     P = np.zeros((n, k))
     rz = np.zeros(k)
-    a = np.nonzero(active)[0]
+
+    def cols(active: np.ndarray) -> np.ndarray | slice:
+        """The active columns: a slice (views, no copies) while every column is active."""
+        a = np.nonzero(active)[0]
+        return slice(None) if len(a) == k else a
+
+    a = cols(active)
     Z[:, a] = prec(Rm[:, a])
     P[:, a] = Z[:, a]
     rz[a] = np.einsum("ij,ij->j", Rm[:, a], Z[:, a])
     for _ in range(maxiter):
-        a = np.nonzero(active)[0]
-        if not len(a):
-            break
-        AP = K @ P[:, a]
-        alpha = rz[a] / np.einsum("ij,ij->j", P[:, a], AP)
-        X[:, a] += alpha * P[:, a]
+        a = cols(active)
+        Pa = P[:, a]
+        AP = K @ Pa
+        alpha = rz[a] / np.einsum("ij,ij->j", Pa, AP)
+        X[:, a] += alpha * Pa
         Rm[:, a] -= alpha * AP
         its[a] += 1
         rel = np.linalg.norm(Rm, axis=0) / nb
         hist.append(rel.copy())
         active = active & (rel > rtol)
-        a = np.nonzero(active)[0]
-        if not len(a):
+        if not np.any(active):
             break
+        a = cols(active)
         Za = prec(Rm[:, a])
         rzn = np.einsum("ij,ij->j", Rm[:, a], Za)
         P[:, a] = Za + (rzn / rz[a]) * P[:, a]
@@ -1112,14 +1230,15 @@ class StaticModel:
         except ImportError:  # pragma: no cover
             pass
         try:
-            X, its, hist = block_pcg(self._Kff, Ff, prec, self.rtol, self.amg_maxiter)
+            K = prec.K  # the row-block threaded view of self._Kff
+            X, its, hist = block_pcg(K, Ff, prec, self.rtol, self.amg_maxiter)
             # the CG recurrence residual drifts from the true one near round-off (cond(K) ~ 1e9
             # on thin plates): one restart from the true residual (iterative refinement)
             nb = np.linalg.norm(Ff, axis=0)
-            R = Ff - self._Kff @ X
+            R = Ff - K @ X
             redo = np.nonzero(np.linalg.norm(R, axis=0) > self.rtol * nb)[0]
             if len(redo):
-                dX, its2, hist2 = block_pcg(self._Kff, R[:, redo], prec,
+                dX, its2, hist2 = block_pcg(K, R[:, redo], prec,
                                             self.rtol * nb[redo] / np.linalg.norm(R[:, redo], axis=0),
                                             self.amg_maxiter)
                 X[:, redo] += dX
