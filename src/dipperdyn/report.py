@@ -184,7 +184,9 @@ def run_report(
     from . import plots
     from . import trajectory as T
     from .dynamics import dig_cycle
+    from .fracture.life import check_cycles_per_day
 
+    cycles_per_day = check_cycles_per_day(cycles_per_day, "run_report")  # before any work
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     page = _Page(out)

@@ -30,6 +30,7 @@ from dipperdyn.fracture import (
     paris_life,
     remaining_life_vs_size,
 )
+from dipperdyn.fracture.life import GrowthCurve
 
 Y, DS = 1.12, 100.0  # geometry factor, stress range [MPa]
 
@@ -174,6 +175,13 @@ def test_growth_curve_and_remaining_life():
         (lambda: paris_cycles(([0.02, 0.01], [1, 2]), 0.01, 0.02, 1e-11, 3), "increasing"),
         (lambda: paris_cycles("nonsense", 0.01, 0.02, 1e-11, 3), "table"),
         (lambda: cycles_to_days(10, 0), "cycles per day"),
+        (lambda: cycles_to_days(10, float("inf")), "finite"),
+        (lambda: cycles_to_days(10, float("nan")), "finite"),
+        (lambda: growth_curve(dk_const, 0.01, 0.05, 1e-11, 3, cycles_per_day=-1), "growth_curve"),
+        (lambda: GrowthCurve(np.zeros(2), np.ones(2), cycles_per_day=0), "GrowthCurve"),
+        (lambda: critical_size_rate(dk_const, 1e-11, 3, 0.01, 0.05, cycles_per_day=float("nan")),
+         "critical_size_rate"),
+        (lambda: critical_size_rate(dk_const, 1e-11, 3, 0.01, 0.05, rate_limit=float("inf")), "rate limit"),
     ],
 )
 def test_bad_inputs(call, word):
@@ -213,3 +221,31 @@ def test_life_decreases_with_C(C, f):
 @given(a0=st.floats(0.005, 0.08), f=st.floats(1.01, 1.2))
 def test_life_decreases_with_initial_size(a0, f):
     assert _life(100.0, a0=a0 * f) < _life(100.0, a0=a0)
+
+
+def test_site_stress_and_newman_raju_source_refuse_what_gives_no_growth():
+    cr = crack_preset("V")
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(CrackError, match="finite"):
+            SiteStress(bad)
+        with pytest.raises(CrackError, match="bending stress range must be finite"):
+            SiteStress(100e6, bad)
+    for aspect in (0.0, -0.5, 2.5, float("nan")):
+        with pytest.raises(CrackError, match="0 < a/c <= 2"):
+            newman_raju_delta_k(cr, aspect=aspect)
+    for st in (SiteStress(0.0), SiteStress(-50e6)):
+        with pytest.raises(CrackError, match="ΔK <= 0"):
+            newman_raju_delta_k(cr, stress=st)
+    # pure bending opens the cracked face: a valid source
+    assert newman_raju_delta_k(cr, stress=SiteStress(0.0, 100e6))(0.02) > 0
+
+
+def test_seed_source_refuses_options_it_would_ignore():
+    from dipperdyn.fracture import delta_k_for
+
+    cr = crack_preset("V")
+    assert delta_k_for(cr, "seed")(0.05) > 0
+    with pytest.raises(CrackError, match="takes no stress"):
+        delta_k_for(cr, "seed", stress=SiteStress(100e6))
+    with pytest.raises(CrackError, match="takes no aspect"):
+        delta_k_for(cr, "seed", aspect=0.3)

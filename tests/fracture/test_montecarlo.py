@@ -50,6 +50,9 @@ def test_fixed_critical_size_and_errors():
     assert capped.capped_fraction == 1.0 and np.allclose(capped.a_critical, DK.max_size)
     with pytest.raises(CrackError):
         r.inspection_interval(1.5)
+    for cpd in (0.0, float("inf")):
+        with pytest.raises(CrackError, match="monte_carlo_life"):
+            monte_carlo_life(DK, 0.03, n=100, cycles_per_day=cpd)
 
 
 def test_1e5_lives_fast():

@@ -52,11 +52,19 @@ def run(args: argparse.Namespace) -> int:
     bad = [s for s in series if s not in ("I", "II")]
     if bad or not series:
         raise ParameterError(f"--series takes I and/or II, got {args.series!r}")
+    import math
+
+    c0_values = _c0_values(args.c0_values)  # checked before the mesh and the factorization
+    bad_c0 = [v for v in c0_values if not (math.isfinite(v) and v > 0)]
+    if bad_c0 or not c0_values:
+        raise ParameterError(f"--c0-values must be positive and finite, got {args.c0_values!r}")
+    if not (math.isfinite(args.c0_scale) and args.c0_scale > 0):
+        raise ParameterError(f"--c0-scale must be positive and finite, got {args.c0_scale!r}")
     shovel = shovel_from_args(args)
     model = build_model(shovel, args, progress=not args.quiet)
     mats = [m.strip() for m in args.materials.split(",")] if args.materials else None
     res = run_stress_series(shovel, model, args.out, series=series, materials=mats,
-                            c0_values=_c0_values(args.c0_values), dt=args.dt,
+                            c0_values=c0_values, dt=args.dt,
                             plots=not args.no_plots, progress=not args.quiet,
                             c0_scale=args.c0_scale)
     print(f"{shovel.params.name}: {model.n_dof} DOFs, one factorization for all points")

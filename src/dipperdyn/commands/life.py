@@ -60,6 +60,11 @@ def _delta_k(args, crack):
 
     sif = str(args.sif).strip().lower().replace("_", "-")
     if sif == "seed":
+        given = [f"--{n.replace('_', '-')}" for n in ("stress_range", "aspect", "mesh_size")
+                 if getattr(args, n) is not None] + (["--bending-range"] if args.bending_range else [])
+        if given:
+            raise ParameterError(f"--sif seed uses the crack's printed polynomial and takes no "
+                                 f"{', '.join(given)} (use --sif newman-raju or a fem source)")
         return delta_k_for(crack, "seed", corrected=not args.as_printed), 0.15
     if sif == "fem-submodel":
         if args.stress_range is not None or args.bending_range:
@@ -79,6 +84,8 @@ def _delta_k(args, crack):
         return dk, getattr(dk, "max_size", None)
     if args.mesh_size is not None:
         raise ParameterError("--mesh-size applies to --sif fem-submodel only")
+    if args.as_printed:
+        raise ParameterError("--as-printed applies to --sif seed only")
     # newman-raju, fem and user routes share the factory contract (stress=, aspect=)
     opts = {}
     if args.stress_range is not None:
@@ -93,11 +100,14 @@ def _delta_k(args, crack):
 
 def run(args: argparse.Namespace) -> int:
     from ..fracture import K_IC_DEFAULT, crack_preset, parse_length
-    from ..fracture.life import critical_size_kic, critical_size_rate, growth_curve, paris_life
+    from ..fracture.life import (
+        check_cycles_per_day, critical_size_kic, critical_size_rate, cycles_to_days, growth_curve,
+        paris_life)
 
     crack = crack_preset(args.crack)
     a0 = parse_length(args.a0)
     C, m = args.paris
+    check_cycles_per_day(args.cycles_per_day, "--cycles-per-day")  # before any FE work
     dk, a_max = _delta_k(args, crack)
     a_max = a_max if a_max is not None else getattr(dk, "max_size", 3 * a0)
     K_IC = K_IC_DEFAULT if args.k_ic is None else args.k_ic
@@ -118,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     if ac < a0:
         raise ParameterError(f"critical length {ac * 1e3:g} mm is below --a0 {a0 * 1e3:g} mm")
     life = paris_life(dk, a0, ac, C, m)
-    days = life.cycles / args.cycles_per_day
+    days = cycles_to_days(life.cycles, args.cycles_per_day)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     gc = growth_curve(dk, a0, ac, C, m, cycles_per_day=args.cycles_per_day) if ac > a0 else None

@@ -49,8 +49,9 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--steps must be >= 2, got {args.steps}")
     if args.mesh_size is not None and not args.mesh_size > 0:
         raise ParameterError(f"--mesh-size must be > 0 m, got {args.mesh_size}")
-    if not args.cycles_per_day > 0:
-        raise ParameterError(f"--cycles-per-day must be > 0, got {args.cycles_per_day}")
+    from ..fracture.life import check_cycles_per_day
+
+    check_cycles_per_day(args.cycles_per_day, "--cycles-per-day")
     res = run_report(
         shovel, args.out, material=args.material, c0=args.c0, crack=args.crack, a0=a0,
         a_critical=a_crit, mesh_size=args.mesh_size, cycles_per_day=args.cycles_per_day,

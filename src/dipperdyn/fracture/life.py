@@ -176,17 +176,27 @@ def paris_cycles(delta_k, a_i: float, a_f: float, C: float, m: float, *, rtol: f
     return paris_life(delta_k, a_i, a_f, C, m, rtol=rtol).cycles
 
 
+def check_cycles_per_day(cycles_per_day: float, where: str = "") -> float:
+    """``cycles_per_day`` as a float; :class:`CrackError` unless it is positive and finite."""
+    try:
+        v = float(cycles_per_day)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not (np.isfinite(v) and v > 0):
+        tag = f" ({where})" if where else ""
+        raise CrackError(f"cycles per day must be positive and finite, got {cycles_per_day!r}{tag}")
+    return v
+
+
 def cycles_to_days(cycles, cycles_per_day: float = CYCLES_PER_DAY):
     """Cycles to days at ``cycles_per_day`` digging cycles per day (default 2800, Diss. 7.3.2)."""
-    if not cycles_per_day > 0:
-        raise CrackError(f"cycles per day must be positive, got {cycles_per_day!r}")
+    cycles_per_day = check_cycles_per_day(cycles_per_day)
     return np.asarray(cycles, dtype=float) / cycles_per_day if np.ndim(cycles) else float(cycles) / cycles_per_day
 
 
 def days_to_cycles(days, cycles_per_day: float = CYCLES_PER_DAY):
     """Days to cycles (inverse of :func:`cycles_to_days`)."""
-    if not cycles_per_day > 0:
-        raise CrackError(f"cycles per day must be positive, got {cycles_per_day!r}")
+    cycles_per_day = check_cycles_per_day(cycles_per_day)
     return np.asarray(days, dtype=float) * cycles_per_day
 
 
@@ -230,8 +240,9 @@ def critical_size_rate(delta_k, C: float, m: float, a_min: float, a_max: float, 
     """
     _check_paris(C, m)
     _check_sizes(a_min, a_max)
-    if not rate_limit > 0:
-        raise CrackError(f"rate limit must be positive [m/day], got {rate_limit!r}")
+    if not (np.isfinite(rate_limit) and rate_limit > 0):
+        raise CrackError(f"rate limit must be positive and finite [m/day], got {rate_limit!r}")
+    cycles_per_day = check_cycles_per_day(cycles_per_day, "critical_size_rate")
     dk = as_delta_k(delta_k)
     return _first_crossing(lambda a: C * dk(a) ** m * cycles_per_day, rate_limit, a_min, a_max,
                            n_grid, f"growth rate {rate_limit * 1e3:g} mm/day")
@@ -244,6 +255,9 @@ class GrowthCurve:
     N: np.ndarray
     a: np.ndarray
     cycles_per_day: float = CYCLES_PER_DAY
+
+    def __post_init__(self) -> None:
+        check_cycles_per_day(self.cycles_per_day, "GrowthCurve")
 
     @property
     def days(self) -> np.ndarray:
@@ -262,6 +276,7 @@ def growth_curve(delta_k, a_i: float, a_f: float, C: float, m: float, *, n_point
     The sizes are spaced geometrically (denser where growth is slow); N at each size is the
     cumulative integral, exact to the quadrature tolerance of :func:`paris_cycles`.
     """
+    cycles_per_day = check_cycles_per_day(cycles_per_day, "growth_curve")
     _check_paris(C, m)
     _check_sizes(a_i, a_f)
     if n_points < 2:

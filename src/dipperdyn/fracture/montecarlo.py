@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CrackError
-from .life import CYCLES_PER_DAY, as_delta_k
+from .life import CYCLES_PER_DAY, as_delta_k, check_cycles_per_day
 
 __all__ = ["MonteCarloResult", "monte_carlo_life"]
 
@@ -84,6 +84,7 @@ def monte_carlo_life(delta_k, a_measured: float, *, n: int = 100_000, seed: int 
         raise CrackError(f"on_unreached must be 'cap' or 'raise', got {on_unreached!r}")
     if n < 1:
         raise CrackError("n must be at least 1")
+    cycles_per_day = check_cycles_per_day(cycles_per_day, "monte_carlo_life")
     if not a_measured > 0:
         raise CrackError("measured crack size must be positive [m]")
     dk = as_delta_k(delta_k)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import CrackError
 from .crack import CRACK_NAMES, crack_preset
-from .life import CYCLES_PER_DAY, growth_curve, paris_cycles
+from .life import CYCLES_PER_DAY, check_cycles_per_day, growth_curve, paris_cycles
 from .sif import SiteStress, delta_k_for
 
 __all__ = [
@@ -121,6 +121,7 @@ def run_crack_series(out_dir, *, sif: str = "newman-raju", stresses=None, C: flo
     """
     import pandas as pd
 
+    cycles_per_day = check_cycles_per_day(cycles_per_day, "run_crack_series")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     res = crack_series(sif=sif, stresses=stresses, **options)

@@ -135,6 +135,13 @@ class SiteStress:
     bending: float = 0.0
     source: str = ""
 
+    def __post_init__(self) -> None:
+        for name in ("membrane", "bending"):
+            v = getattr(self, name)
+            if not np.isfinite(v):
+                raise CrackError(f"SiteStress: {name} stress range must be finite [Pa], got {v!r}"
+                                 + (f" ({self.source})" if self.source else ""))
+
 
 #: Default stress ranges by component until the stress stage supplies per-site values.
 #: Diss. 7.2: maximum von Mises on the side wall 151-282 MPa, bottom plate 97-164 MPa, teeth
@@ -179,6 +186,9 @@ def newman_raju_delta_k(crack, *, stress: SiteStress | None = None, aspect: floa
     k = crack.aspect if aspect is None else float(aspect)
     t, b = crack.thickness, crack.b
     check_points(points)
+    if not (np.isfinite(k) and 0.0 < k <= 2.0):
+        raise CrackError(f"crack {getattr(crack, 'name', crack)}: aspect a/c = {k!r} is outside "
+                         "the Newman-Raju range 0 < a/c <= 2")
 
     def delta_k(c):
         c = np.asarray(c, dtype=float)
@@ -191,6 +201,11 @@ def newman_raju_delta_k(crack, *, stress: SiteStress | None = None, aspect: floa
         return np.maximum.reduce([np.asarray(x) for x in out]) / 1e6
 
     delta_k.max_size = _max_valid_c(k, t, b, max_a_t)
+    if not float(np.asarray(delta_k(0.5 * delta_k.max_size))) > 0.0:
+        raise CrackError(
+            f"crack {getattr(crack, 'name', crack)}: the stress range (membrane "
+            f"{st.membrane / 1e6:g} MPa, bending {st.bending / 1e6:g} MPa) opens the crack nowhere "
+            "on its front (ΔK <= 0): no fatigue growth to compute")
     return delta_k
 
 
@@ -206,8 +221,15 @@ def _max_valid_c(aspect: float, t: float, b: float, max_a_t: float) -> float:
     return float(min(max_a_t * t / aspect, 0.5 * b) * (1 - 1e-9))
 
 
-def _seed_factory(crack, *, corrected: bool = True, **_ignored):
+def _seed_factory(crack, *, corrected: bool = True, stress: SiteStress | None = None,
+                  aspect: float | None = None, **_ignored):
     from .seed import seed_delta_k
+
+    given = [n for n, v in (("stress", stress), ("aspect", aspect)) if v is not None]
+    if given:  # the printed polynomials fix both; silently ignoring them would mislead
+        raise CrackError(f"the seed SIF polynomial of crack {getattr(crack, 'name', crack)} fixes "
+                         f"the stress and the aspect: the seed source takes no "
+                         f"{' or '.join(given)} (use newman-raju or a fem source)")
 
     f = seed_delta_k(crack, corrected=corrected)
     return f

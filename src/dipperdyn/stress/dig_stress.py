@@ -45,7 +45,9 @@ class Steel:
     name: str = "Diss. Table 7.1 steel"
 
     def __post_init__(self):
-        if not (self.E > 0 and -1 < self.nu < 0.5 and self.density > 0 and self.yield_strength > 0):
+        finite = all(np.isfinite(v) for v in (self.E, self.nu, self.density, self.yield_strength))
+        if not (finite and self.E > 0 and -1 < self.nu < 0.5 and self.density > 0
+                and self.yield_strength > 0):
             raise ParameterError(f"Steel: impossible properties {self!r}")
 
 
