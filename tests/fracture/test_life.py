@@ -233,9 +233,9 @@ def test_site_stress_and_newman_raju_source_refuse_what_gives_no_growth():
     for aspect in (0.0, -0.5, 2.5, float("nan")):
         with pytest.raises(CrackError, match="0 < a/c <= 2"):
             newman_raju_delta_k(cr, aspect=aspect)
-    for st in (SiteStress(0.0), SiteStress(-50e6)):
+    for site in (SiteStress(0.0), SiteStress(-50e6)):
         with pytest.raises(CrackError, match="ΔK <= 0"):
-            newman_raju_delta_k(cr, stress=st)
+            newman_raju_delta_k(cr, stress=site)
     # pure bending opens the cracked face: a valid source
     assert newman_raju_delta_k(cr, stress=SiteStress(0.0, 100e6))(0.02) > 0
 

@@ -62,3 +62,22 @@ def test_1e5_lives_fast():
     assert r.days.shape == (100_000,) and np.all(r.days >= 0)
     # a few tenths of a second on the 2-core CI machine; 10 s leaves room for a loaded machine
     assert dt < 10.0
+
+
+@pytest.mark.parametrize(
+    "kw, word",
+    [
+        ({"K_IC_mean": float("nan")}, "K_IC_mean"),
+        ({"C_median": -1e-12}, "C_median"),
+        ({"m_mean": 0.0}, "m_mean"),
+        ({"sd_log10_C": -0.1}, "sd_log10_C"),
+        ({"m_sd": float("inf")}, "m_sd"),
+        ({"K_IC_sd": -1.0}, "K_IC_sd"),
+        ({"size_sd": float("nan")}, "size_sd"),
+        ({"rho_logC_m": 1.5}, "rho_logC_m"),
+    ],
+)
+def test_distribution_parameters_are_checked(kw, word):
+    # a NaN K_IC used to give NaN lives, a negative spread a silently mirrored sample
+    with pytest.raises(CrackError, match=word):
+        monte_carlo_life(DK, 0.03, n=10, **kw)

@@ -109,3 +109,17 @@ def test_tension_equals_damocles_independent_implementation():
     k = np.array([newman_raju(*args, sigma_t=100e6) for args in zip(a, c, [t] * n, b, phi)])
     # same published equations, independent code: agreement to round-off (measured 7e-16)
     np.testing.assert_allclose(k, ref, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "args, kw, word",
+    [
+        ((0.02, 0.05, 0.1, 1.0, np.pi / 2), {"sigma_t": np.nan}, "finite"),
+        ((0.02, 0.05, 0.1, 1.0, np.pi / 2), {"sigma_t": 1e8, "sigma_b": np.inf}, "finite"),
+        ((0.02, 0.05, 0.1, np.nan, np.pi / 2), {"sigma_t": 1e8}, "half-width b"),
+        ((0.02, 0.05, np.inf, 1.0, np.pi / 2), {"sigma_t": 1e8}, "thickness t"),
+    ],
+)
+def test_non_finite_input_is_an_error_not_nan(args, kw, word):
+    with pytest.raises(CrackError, match=word):
+        newman_raju(*args, **kw)

@@ -86,8 +86,8 @@ def check_newman_raju_range(a, c, t, b, *, max_a_t: float = 0.8, where: str = ""
     tag = f" ({where})" if where else ""
     if np.any(~np.isfinite(a)) or np.any(~np.isfinite(c)) or np.any(a <= 0) or np.any(c <= 0):
         raise CrackError(f"crack depth a and half-length c must be positive and finite{tag}")
-    if np.any(t <= 0) or np.any(b <= 0):
-        raise CrackError(f"plate thickness t and half-width b must be positive{tag}")
+    if np.any(~np.isfinite(t)) or np.any(~np.isfinite(b)) or np.any(t <= 0) or np.any(b <= 0):
+        raise CrackError(f"plate thickness t and half-width b must be positive and finite{tag}")
     ac = a / c
     if np.any(ac > 2.0):
         raise CrackError(

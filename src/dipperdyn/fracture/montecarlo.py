@@ -57,6 +57,21 @@ class MonteCarloResult:
         return float(d[k]) * (1 - 1e-12) if k < d.size else float(d[-1])
 
 
+def _check_distribution(*, C_median: float, m_mean: float, K_IC_mean: float, sd_log10_C: float,
+                        m_sd: float, K_IC_sd: float, size_sd: float, rho_logC_m: float) -> None:
+    """CrackError unless the means are positive, the spreads non-negative (all finite) and the
+    log C - m correlation in [-1, 1]."""
+    for name, v in (("C_median", C_median), ("m_mean", m_mean), ("K_IC_mean", K_IC_mean)):
+        if not (np.isfinite(v) and v > 0):
+            raise CrackError(f"monte_carlo_life: {name} must be positive and finite, got {v!r}")
+    for name, v in (("sd_log10_C", sd_log10_C), ("m_sd", m_sd), ("K_IC_sd", K_IC_sd),
+                    ("size_sd", size_sd)):
+        if not (np.isfinite(v) and v >= 0):
+            raise CrackError(f"monte_carlo_life: {name} must be >= 0 and finite, got {v!r}")
+    if not (np.isfinite(rho_logC_m) and -1.0 <= rho_logC_m <= 1.0):
+        raise CrackError(f"monte_carlo_life: rho_logC_m must lie in [-1, 1], got {rho_logC_m!r}")
+
+
 def monte_carlo_life(delta_k, a_measured: float, *, n: int = 100_000, seed: int | None = 0,
                      C_median: float = 5.89e-12, sd_log10_C: float = 0.2, m_mean: float = 3.27,
                      m_sd: float = 0.0, rho_logC_m: float = 0.0, K_IC_mean: float = 150.0,
@@ -85,8 +100,11 @@ def monte_carlo_life(delta_k, a_measured: float, *, n: int = 100_000, seed: int 
     if n < 1:
         raise CrackError("n must be at least 1")
     cycles_per_day = check_cycles_per_day(cycles_per_day, "monte_carlo_life")
-    if not a_measured > 0:
-        raise CrackError("measured crack size must be positive [m]")
+    if not (np.isfinite(a_measured) and a_measured > 0):
+        raise CrackError(f"measured crack size must be positive and finite [m], got {a_measured!r}")
+    _check_distribution(C_median=C_median, m_mean=m_mean, K_IC_mean=K_IC_mean,
+                        sd_log10_C=sd_log10_C, m_sd=m_sd, K_IC_sd=K_IC_sd, size_sd=size_sd,
+                        rho_logC_m=rho_logC_m)
     dk = as_delta_k(delta_k)
     rng = np.random.default_rng(seed) if rng is None else rng
     if a_max is not None:

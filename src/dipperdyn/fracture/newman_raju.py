@@ -142,6 +142,9 @@ def newman_raju(a, c, t, b, phi, sigma_t=0.0, sigma_b=0.0, *, max_a_t: float = 0
     a_arr = np.broadcast_to(np.asarray(a, dtype=float), f.F.shape)
     st = np.asarray(sigma_t, dtype=float)
     sb = np.asarray(sigma_b, dtype=float)
+    if not (np.all(np.isfinite(st)) and np.all(np.isfinite(sb))):
+        raise CrackError("newman_raju: the membrane and bending stresses sigma_t, sigma_b must be "
+                         "finite [Pa]")
     k = (st + f.H * sb) * np.sqrt(np.pi * a_arr / f.Q) * f.F
     return float(k) if np.ndim(k) == 0 else k
 
