@@ -110,3 +110,13 @@ def test_out_of_limit_point_names_limit(shovel):
 def test_nan_point(shovel):
     with pytest.raises(UnreachableError, match="NaN"):
         shovel.inverse_kinematics(np.nan, 1.0)
+
+
+@pytest.mark.parametrize("fn", [K.dh_forward, K.dh_transforms, K.dh_jacobian])
+def test_non_finite_joints_are_an_error_not_nan(shovel, fn):
+    from dipperdyn.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=f"{fn.__name__}: joint values .* must be finite"):
+        fn(shovel.params, np.array([0.1, np.nan]), 10.0)
+    with pytest.raises(ParameterError, match="must be finite"):
+        fn(shovel.params, 0.1, np.inf)

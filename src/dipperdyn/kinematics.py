@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import UnreachableError
+from .errors import ParameterError, UnreachableError
 from .params import ShovelParams
 
 __all__ = [
@@ -62,8 +62,7 @@ def dh_transforms(params: ShovelParams, theta1: ArrayLike, d2: ArrayLike) -> lis
     Returns:
         ``[T_1^0, T_2^0, T_3^0, T_4^0]``, each of shape ``(..., 4, 4)``.
     """
-    theta1 = np.asarray(theta1, dtype=float)
-    d2 = np.asarray(d2, dtype=float)
+    theta1, d2 = _joints(theta1, d2, "dh_transforms")
     zero = np.zeros(np.broadcast(theta1, d2).shape)
     T01 = _dh(0.0, 0.0, zero, theta1 + zero)
     T12 = _dh(np.pi / 2, params.saddle_length, zero, zero)
@@ -73,6 +72,15 @@ def dh_transforms(params: ShovelParams, theta1: ArrayLike, d2: ArrayLike) -> lis
     T03 = T02 @ T23
     T04 = T03 @ T34
     return [T01, T02, T03, T04]
+
+
+def _joints(theta1: ArrayLike, d2: ArrayLike, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Joint values as float arrays; :class:`ParameterError` if any is NaN or infinite."""
+    th = np.asarray(theta1, dtype=float)
+    d = np.asarray(d2, dtype=float)
+    if not (np.all(np.isfinite(th)) and np.all(np.isfinite(d))):
+        raise ParameterError(f"{where}: joint values theta1 [rad] and d2 [m] must be finite")
+    return th, d
 
 
 def dh_forward(params: ShovelParams, theta1: ArrayLike, d2: ArrayLike) -> NDArray[np.float64]:
@@ -86,8 +94,7 @@ def dh_forward(params: ShovelParams, theta1: ArrayLike, d2: ArrayLike) -> NDArra
     >>> dh_forward(p, 0.0, 10.0).round(4).tolist() == [round(p.saddle_length + p.dipper_length * np.cos(p.dipper_angle), 4), round(-10.0 + p.dipper_length * np.sin(p.dipper_angle), 4)]
     True
     """
-    th = np.asarray(theta1, dtype=float)
-    d2 = np.asarray(d2, dtype=float)
+    th, d2 = _joints(theta1, d2, "dh_forward")
     a1, a2, b = params.saddle_length, params.dipper_length, params.dipper_angle
     c1, s1 = np.cos(th), np.sin(th)
     x = a1 * c1 + d2 * s1 + a2 * np.cos(th + b)
@@ -101,8 +108,7 @@ def dh_jacobian(params: ShovelParams, theta1: ArrayLike, d2: ArrayLike) -> NDArr
     Its determinant is ``a2 sin(beta) - d2``: singular only when the handle extension equals
     ``a2 sin(beta)`` (the inner boundary of the workspace).
     """
-    th = np.asarray(theta1, dtype=float)
-    d2 = np.asarray(d2, dtype=float)
+    th, d2 = _joints(theta1, d2, "dh_jacobian")
     th, d2 = np.broadcast_arrays(th, d2)
     a1, a2, b = params.saddle_length, params.dipper_length, params.dipper_angle
     c1, s1 = np.cos(th), np.sin(th)

@@ -209,6 +209,32 @@ def test_input_errors():
         fem_surface_crack(1.0, 2.0, 0.2, 0.4, sigma_t=SIG, front_size=0.05)  # domain too big
     with pytest.raises(CrackError):
         fem_edge_crack(1.2, 1.0)
+    # non-finite numbers are refused before meshing (a NaN load ran 1000 AMG iterations)
+    with pytest.raises(ParameterError, match="finite"):
+        fem_surface_crack(1.0, 2.0, 0.2, 0.4, sigma_t=float("nan"))
+    with pytest.raises(ParameterError, match="finite"):
+        fem_surface_crack(1.0, 2.0, 0.2, 0.4, sigma_t=SIG, sigma_b=float("inf"))
+    with pytest.raises(ParameterError, match="front_size"):
+        fem_surface_crack(1.0, 2.0, 0.2, 0.4, sigma_t=SIG, front_size=float("nan"))
+    with pytest.raises(ParameterError, match="phi"):
+        fem_surface_crack(1.0, 2.0, 0.2, 0.4, sigma_t=SIG, phi=[float("nan")])
+
+
+def test_lazy_fem_names_on_the_fracture_package():
+    import subprocess
+    import sys
+
+    import dipperdyn.fracture as fr
+
+    # issue 6 names dipperdyn.fracture.fem_surface_crack; it is the fem module's function
+    assert fr.fem_surface_crack is fem_surface_crack and "fem_surface_crack" in dir(fr)
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        fr.nope  # noqa: B018
+    # ... and importing the package alone does not import SfePy or gmsh
+    code = ("import sys, dipperdyn.fracture; "
+            "print(any(m in sys.modules for m in ('sfepy', 'gmsh', 'skfem')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "False", out.stderr
 
 
 @pytest.mark.parametrize("source, module, function", [

@@ -262,6 +262,17 @@ def test_bad_input_errors():
         StaticModel(m, E, NU, {"xmin": "xw"})
     with pytest.raises(ParameterError, match="3-vector"):
         model.load_vector({"xmax": (0, 1)})
+    with pytest.raises(ParameterError, match="finite 3-vector"):
+        model.load_vector({"xmax": (0.0, float("nan"), 0.0)})
+    with pytest.raises(ParameterError, match="traction on 'xmax' is not finite"):
+        model.load_vector({"xmax": lambda x: np.where(x > 0.5, np.nan, 1.0)})
+    with pytest.raises(ParameterError, match="body force is not finite"):
+        model.load_vector(body_force=lambda x: np.full(x.shape, np.inf))
+    f = model.load_vector({"xmax": (0.0, 1e3, 0.0)})
+    with pytest.raises(ParameterError, match=r"column\(s\) \[1\]"):
+        model.solve_dofs(np.c_[f, f * np.nan])
+    with pytest.raises(ParameterError, match="shape"):
+        model.solve_dofs(f[:-3])
     tet = box_mesh(1.0, 0.2, 0.2, 3, 1, 1, tetra=True)
     mixed = meshio.Mesh(
         np.r_[m.points, tet.points + 5.0],

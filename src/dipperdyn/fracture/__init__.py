@@ -1,4 +1,4 @@
-"""Fracture and fatigue life of dipper cracks (issue 6, analytical parts).
+"""Fracture and fatigue life of dipper cracks (issue 6).
 
 * :mod:`.crack`       crack description, presets I-IX and Table 5.3, length parsing
 * :mod:`.newman_raju` Newman-Raju (1981) K_I for tension and bending, :func:`linearize`
@@ -8,6 +8,9 @@
 * :mod:`.montecarlo`  vectorised Monte Carlo life and inspection intervals
 * :mod:`.series`      the crack series of Table 6.3 with cubic fits and plots
 * :mod:`.api`         ``list_cracks``/``sif``/``remaining_life`` for the sweep stages
+* :mod:`.fem`         finite-element K_I (SfePy, J and interaction integrals), imported lazily:
+  ``dipperdyn.fracture.fem_surface_crack`` etc. (see ``_LAZY_FEM``)
+* :mod:`.fem_qp`      the quarter-point cross-check on scikit-fem, imported lazily
 
 Units: SI inside (m, Pa, Pa·sqrt(m)); the life functions take ΔK in MPa·sqrt(m) and C in
 (m/cycle)/(MPa·sqrt(m))^m, as the docstrings say.
@@ -41,6 +44,41 @@ from .sif import (
     sif_available,
     sif_sources,
 )
+
+#: Finite-element names reachable as ``dipperdyn.fracture.<name>`` (issue 6 names
+#: ``dipperdyn.fracture.fem_surface_crack``). They are imported on first use: ``import
+#: dipperdyn.fracture`` stays free of gmsh, SfePy and scikit-fem.
+_LAZY_FEM = {
+    **{name: ".fem" for name in (
+        "fem_surface_crack", "fem_embedded_crack", "fem_penny_crack", "fem_edge_crack",
+        "fem_center_crack", "fem_submodel_crack", "fem_delta_k", "CrackFrontResult",
+        "Crack2DResult", "domain_integral_j", "domain_interaction_k", "displacement_from_model",
+        "embedded_ellipse_exact_k", "penny_exact_k")},
+    **{name: ".fem_qp" for name in ("fem_surface_crack_qp", "fem_embedded_crack_qp")},
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY_FEM:
+        import importlib
+
+        try:
+            mod = importlib.import_module(_LAZY_FEM[name], __name__)
+        except ImportError as exc:
+            from ..errors import MissingDependencyError
+
+            raise MissingDependencyError(
+                f"dipperdyn.fracture.{name} needs the finite-element extra "
+                f"(pip install 'dipperdyn[stress]'): {exc}") from exc
+        value = getattr(mod, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY_FEM))
+
 
 #: Default fracture toughness [MPa·sqrt(m)] used when no K_IC is given. Not in the
 #: dissertation (Table 7.1 has none). EJ: upper-transition toughness of CSA G40.21 350WT-class

@@ -723,8 +723,13 @@ def _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, ph
         raise CrackError(f"{where}: a/t = {a / t:.3g} too deep for this model (< 0.9)")
     if c >= 0.8 * b:
         raise CrackError(f"{where}: c/b = {c / b:.3g} too wide for this model (< 0.8)")
+    if not (np.isfinite(sigma_t) and np.isfinite(sigma_b)):
+        raise ParameterError(f"{where}: sigma_t and sigma_b must be finite [Pa], got "
+                             f"{sigma_t!r}, {sigma_b!r}")
     if sigma_t == 0.0 and sigma_b == 0.0:
         raise ParameterError(f"{where}: give sigma_t and/or sigma_b (both are zero)")
+    if front_size is not None and not (np.isfinite(front_size) and front_size > 0):
+        raise ParameterError(f"{where}: front_size must be > 0 [m], got {front_size!r}")
     h = float(front_size or min(a, c) / 12)
     radii = _default_radii(h, n_domains)
     if radii.max() > 0.9 * min(t - a, a, c):
@@ -734,7 +739,7 @@ def _surface_crack_setup(t, b, a, c, sigma_t, sigma_b, front_size, n_domains, ph
     if phi is None:
         phi = np.deg2rad([5, 10, 15, 22.5, 30, 45, 60, 75, 90])
     phi = np.unique(np.r_[np.asarray(phi, float).ravel(), np.pi / 2])
-    if np.any(phi < 0) or np.any(phi > np.pi / 2):
+    if not np.all(np.isfinite(phi)) or np.any(phi < 0) or np.any(phi > np.pi / 2):
         raise ParameterError(f"{where}: phi must lie in [0, pi/2]")
     L = float(length or max(b, 2.5 * t, 3 * c))
     far = float(far_size or min(t, c + t) / 3)

@@ -1060,10 +1060,17 @@ class StaticModel:
                 raise MeshError(f"solve_static: traction region '{name}' is not a surface region")
             reg = self.region(name)
             mat = self._material(f"load{k}", val)
-            f += self._eval_vector(f"dw_surface_ltr.i.{reg.name}(load{k}.val, v)", {f"load{k}": mat})
+            fk = self._eval_vector(f"dw_surface_ltr.i.{reg.name}(load{k}.val, v)", {f"load{k}": mat})
+            if not np.all(np.isfinite(fk)):
+                raise ParameterError(f"solve_static: the traction on '{name}' is not finite "
+                                     "(NaN or inf values)")
+            f += fk
         if body_force is not None:
             mat = self._material("body", body_force)
-            f += self._eval_vector("dw_volume_lvf.i.Omega(body.val, v)", {"body": mat})
+            fb = self._eval_vector("dw_volume_lvf.i.Omega(body.val, v)", {"body": mat})
+            if not np.all(np.isfinite(fb)):
+                raise ParameterError("solve_static: the body force is not finite (NaN or inf values)")
+            f += fb
         return f
 
     def _eval_vector(self, expr, mats):
@@ -1177,8 +1184,15 @@ class StaticModel:
 
     def solve_dofs(self, F: np.ndarray) -> np.ndarray:
         """Full DOF displacement vector(s) for nodal force vector(s) ``F`` (n_dof,) or (n_dof, k)."""
-        self.factorize()
         F = np.asarray(F, dtype=float)
+        if F.ndim not in (1, 2) or F.shape[0] != self.n_dof:
+            raise ParameterError(f"solve_static: force vectors must be ({self.n_dof},) or "
+                                 f"({self.n_dof}, k), got shape {F.shape}")
+        if not np.all(np.isfinite(F)):
+            bad = np.unique(np.nonzero(~np.isfinite(F.reshape(len(F), -1)))[1])
+            raise ParameterError(f"solve_static: force vector column(s) {bad.tolist()} hold NaN "
+                                 "or inf values")
+        self.factorize()
         one = F.ndim == 1
         F2 = F[:, None] if one else F
         Ff = np.asfortranarray(F2[self._free])
