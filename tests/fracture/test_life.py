@@ -233,6 +233,13 @@ def test_site_stress_and_newman_raju_source_refuse_what_gives_no_growth():
     for aspect in (0.0, -0.5, 2.5, float("nan")):
         with pytest.raises(CrackError, match="0 < a/c <= 2"):
             newman_raju_delta_k(cr, aspect=aspect)
+    # the FE sources share the check (sif.growth_aspect), before any meshing or solving
+    from dipperdyn.crack_sites import submodel_delta_k
+    from dipperdyn.fracture.fem import fem_delta_k
+
+    for source in (fem_delta_k, lambda crack, **kw: submodel_delta_k(crack, result="unused", **kw)):
+        with pytest.raises(CrackError, match="a/c = 0.0 is outside"):
+            source(cr, aspect=0.0)
     for site in (SiteStress(0.0), SiteStress(-50e6)):
         with pytest.raises(CrackError, match="ΔK <= 0"):
             newman_raju_delta_k(cr, stress=site)

@@ -6,6 +6,7 @@ Wired in by :mod:`dipperdyn.commands.experiments` (no ``register`` here on purpo
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 
@@ -52,8 +53,6 @@ def run(args: argparse.Namespace) -> int:
     bad = [s for s in series if s not in ("I", "II")]
     if bad or not series:
         raise ParameterError(f"--series takes I and/or II, got {args.series!r}")
-    import math
-
     c0_values = _c0_values(args.c0_values)  # checked before the mesh and the factorization
     bad_c0 = [v for v in c0_values if not (math.isfinite(v) and v > 0)]
     if bad_c0 or not c0_values:

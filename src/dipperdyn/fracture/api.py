@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .crack import crack_preset, crack_presets
-from .life import CYCLES_PER_DAY, cycles_to_days, paris_life
+from .life import CYCLES_PER_DAY, check_cycles_per_day, cycles_to_days, paris_life
 from .sif import delta_k_for
 
 __all__ = ["list_cracks", "sif", "remaining_life", "SifResult", "LifeSummary"]
@@ -64,7 +64,7 @@ def remaining_life(params, crack: str, size: float, *, a_critical: float = 0.1, 
     """Paris-law life of preset ``crack`` from ``size`` [m] to ``a_critical`` [m] (default 100 mm,
     the critical length of Diss. 7.3.3); C in (m/cycle)/(MPa·sqrt(m))^m."""
     cr = crack_preset(crack)
-    cycles_to_days(0.0, cycles_per_day)  # checks cycles_per_day before any work
+    check_cycles_per_day(cycles_per_day, "remaining_life")  # before any work
     dk = delta_k_for(cr, sif_source, **options)
     if size >= a_critical:
         return LifeSummary(cr.name, float(size), float(a_critical), 0.0, 0.0)

@@ -1185,10 +1185,10 @@ def fem_delta_k(crack, *, stress=None, aspect: float | None = None, points: str 
     singular elements: about 1 % higher and converged at the default front size, twice the
     time; the ``"fem-qp"`` source). Extra options go to the route's function.
     """
-    from .sif import _max_valid_c, check_points, default_site_stress
+    from .sif import _max_valid_c, check_points, default_site_stress, growth_aspect
 
     st = default_site_stress(crack) if stress is None else stress
-    k = crack.aspect if aspect is None else float(aspect)
+    k = growth_aspect(crack, aspect)
     t, b = crack.thickness, crack.b
     check_points(points)
     if route == "sfepy":

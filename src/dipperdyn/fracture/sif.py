@@ -42,6 +42,7 @@ __all__ = [
     "delta_k_for",
     "newman_raju_delta_k",
     "check_points",
+    "growth_aspect",
     "SiteStress",
     "default_site_stress",
     "FEM_MODULE",
@@ -183,12 +184,9 @@ def newman_raju_delta_k(crack, *, stress: SiteStress | None = None, aspect: floa
     from .newman_raju import newman_raju
 
     st = default_site_stress(crack) if stress is None else stress
-    k = crack.aspect if aspect is None else float(aspect)
+    k = growth_aspect(crack, aspect)
     t, b = crack.thickness, crack.b
     check_points(points)
-    if not (np.isfinite(k) and 0.0 < k <= 2.0):
-        raise CrackError(f"crack {getattr(crack, 'name', crack)}: aspect a/c = {k!r} is outside "
-                         "the Newman-Raju range 0 < a/c <= 2")
 
     def delta_k(c):
         c = np.asarray(c, dtype=float)
@@ -201,12 +199,26 @@ def newman_raju_delta_k(crack, *, stress: SiteStress | None = None, aspect: floa
         return np.maximum.reduce([np.asarray(x) for x in out]) / 1e6
 
     delta_k.max_size = _max_valid_c(k, t, b, max_a_t)
-    if not float(np.asarray(delta_k(0.5 * delta_k.max_size))) > 0.0:
+    c_probe = 0.5 * delta_k.max_size
+    if not float(np.asarray(delta_k(c_probe))) > 0.0:
         raise CrackError(
             f"crack {getattr(crack, 'name', crack)}: the stress range (membrane "
-            f"{st.membrane / 1e6:g} MPa, bending {st.bending / 1e6:g} MPa) opens the crack nowhere "
-            "on its front (ΔK <= 0): no fatigue growth to compute")
+            f"{st.membrane / 1e6:g} MPa, bending {st.bending / 1e6:g} MPa) gives ΔK <= 0 at "
+            f"c = {c_probe * 1e3:.3g} mm (points={points!r}): the crack does not open, no "
+            "fatigue growth to compute")
     return delta_k
+
+
+def growth_aspect(crack, aspect: float | None = None) -> float:
+    """The a/c [-] a SIF source keeps while the crack grows: ``aspect``, or the crack's own.
+
+    Raises :class:`CrackError` outside the Newman-Raju range 0 < a/c <= 2 (every source's
+    sizes and its Newman-Raju size limit derive from it; a/c = 0 divided by zero)."""
+    k = crack.aspect if aspect is None else float(aspect)
+    if not (np.isfinite(k) and 0.0 < k <= 2.0):
+        raise CrackError(f"crack {getattr(crack, 'name', crack)}: aspect a/c = {k!r} is outside "
+                         "the Newman-Raju range 0 < a/c <= 2")
+    return k
 
 
 def check_points(points: str) -> None:

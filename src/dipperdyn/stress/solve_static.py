@@ -702,7 +702,7 @@ class TwoLevelPreconditioner:
         """Bytes held: coarse factor, prolongator (and its transpose) and block inverse."""
 
     def coarse_solve(self, rc: np.ndarray) -> np.ndarray:
-        """``(T^T K T)^-1 rc`` in float64, rc (n_c, k)."""
+        """``(T^T K T)^-1 rc``, rc (n_c, k)."""
         rc = np.asfortranarray(rc, dtype=np.float64)
         kind, obj, U = self._coarse
         if kind == "pardiso":
@@ -1249,7 +1249,7 @@ class StaticModel:
             # the CG recurrence residual drifts from the true one near round-off (cond(K) ~ 1e9
             # on thin plates): one restart from the true residual (iterative refinement)
             nb = np.linalg.norm(Ff, axis=0)
-            R = Ff - K @ X
+            R = K.residual(Ff, X)
             redo = np.nonzero(np.linalg.norm(R, axis=0) > self.rtol * nb)[0]
             if len(redo):
                 dX, its2, hist2 = block_pcg(K, R[:, redo], prec,
@@ -1262,7 +1262,7 @@ class StaticModel:
             if ctx is not None:
                 ctx.unregister() if hasattr(ctx, "unregister") else ctx.__exit__(None, None, None)
         nb = np.linalg.norm(Ff, axis=0)
-        rel = np.linalg.norm(Ff - self._Kff @ X, axis=0) / np.where(nb > 0, nb, 1.0)
+        rel = np.linalg.norm(prec.K.residual(Ff, X), axis=0) / np.where(nb > 0, nb, 1.0)
         self.amg_info = dict(getattr(self, "amg_info", {}))
         self.amg_info["iterations"] = self.amg_info.get("iterations", []) + its.tolist()
         self.amg_info["residual"] = self.amg_info.get("residual", []) + rel.tolist()
