@@ -15,7 +15,9 @@ def register(sub) -> None:
     add_shovel_options(p)
     add_material_options(p)
     add_model_option(p)
-    p.add_argument("--cutting-model", default="zelenin", help="cutting model (default zelenin)")
+    p.add_argument("--cutting-model", default="zelenin",
+                   help="registered cutting model: zelenin (default), mckyes, or one added with "
+                        "dipperdyn.digging.register_cutting_model")
     p.add_argument("--f5", action="store_true", help="include the payload inertia force f5")
     p.add_argument("--trajectory", type=Path, default=None, help="CSV with columns t,x,y (SI, frame 0)")
     p.add_argument("--constant-velocity", action="store_true", help="equal vertical steps in equal times")

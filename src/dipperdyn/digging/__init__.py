@@ -6,6 +6,7 @@ Hemami's six forces (section 2.2) as dipperdyn computes them, one concept per mo
   McKyes' universal earthmoving equation (2.3); the cutting angle and its valid range. It acts at
   the tip along the trajectory tangent, opposing the motion, resolved into ``F_t`` (tip-frame x4,
   along the dipper bottom) and ``F_n`` (tip-frame y4) as in section 5.1.5.
+* :mod:`.models` -- the registry of cutting models (name -> ``resistance(Cut) -> F_r``).
 * :mod:`.geometry` -- depth of cut and swept area (5.3)-(5.4).
 * :mod:`.payload` -- f1: the payload polygon in the dipper and its centroid (5.6), f5 kinematics.
 * :mod:`.sidewall` -- side-wall thrust (5.10)-(5.11): at-rest pressure with depth, or uniform.
@@ -29,12 +30,13 @@ from __future__ import annotations
 
 from .consistency import RATE_LIMIT, LoadEvent, first_event, rate_violations
 from .cutting import (
-    CUTTING_ANGLE_RANGE, CUTTING_MODELS, RAKE_MAX, RAKE_MIN, ZELENIN_Z, cutting_angle, cutting_angle_valid,
+    CUTTING_ANGLE_RANGE, RAKE_MAX, RAKE_MIN, ZELENIN_Z, cutting_angle, cutting_angle_valid,
     mckyes_factors, mckyes_resistance, zelenin_resistance, zelenin_z,
 )
 from .dissertation import dissertation_params, horizontal_bottom_dipper_angle
 from .geometry import cut_exit_surface, depth_of_cut, frontier, swept_area, unit_tangent
 from .pitch import cutting_angle_extent, dipper_angle_by_rule
+from .models import Cut, CuttingModel, cutting_models, get_cutting_model, register_cutting_model
 from .loads import LOAD_MODELS, DiggingLoads, check_load_model, default_trajectory, digging_loads, params_for_model
 from .payload import (
     fill_polygon, fill_rectangle, payload_acceleration, polygon_centroid, polygon_moments, rectangle_moments,
@@ -43,7 +45,8 @@ from .payload import (
 from .sidewall import side_wall_thrust, uniform_side_wall_thrust
 
 __all__ = [
-    "DiggingLoads", "digging_loads", "LOAD_MODELS", "check_load_model", "params_for_model", "default_trajectory", "CUTTING_MODELS", "ZELENIN_Z",
+    "DiggingLoads", "digging_loads", "LOAD_MODELS", "check_load_model", "params_for_model", "default_trajectory", "Cut", "CuttingModel",
+    "register_cutting_model", "get_cutting_model", "cutting_models", "ZELENIN_Z",
     "RAKE_MIN", "RAKE_MAX", "CUTTING_ANGLE_RANGE", "zelenin_resistance", "zelenin_z", "mckyes_factors",
     "mckyes_resistance", "cutting_angle", "cutting_angle_valid", "depth_of_cut", "cut_exit_surface", "swept_area", "unit_tangent",
     "frontier", "fill_rectangle", "fill_polygon", "rectangle_vertices", "rectangle_moments", "polygon_moments",

@@ -1,7 +1,7 @@
 """Cutting resistance f3 + f4 of the formation on the dipper teeth (dissertation 2.2, 5.1.5).
 
 Zelenin et al. (1985) (2.7) and McKyes' universal earthmoving equation (2.3), SI in and out,
-and the cutting angle they take. Validity range of the cutting geometry: :data:`CUTTING_ANGLE_RANGE`.
+and the cutting angle they take (registered as cutting models in :mod:`.models`). Validity range of the cutting geometry: :data:`CUTTING_ANGLE_RANGE`.
 """
 
 from __future__ import annotations
@@ -15,15 +15,13 @@ from ..errors import ParameterError
 from ..materials import Material
 
 __all__ = [
-    "CUTTING_MODELS", "ZELENIN_Z", "RAKE_MIN", "RAKE_MAX", "CUTTING_ANGLE_RANGE", "zelenin_resistance",
+    "ZELENIN_Z", "RAKE_MIN", "RAKE_MAX", "CUTTING_ANGLE_RANGE", "zelenin_resistance",
     "zelenin_z", "mckyes_factors", "mckyes_resistance", "cutting_angle", "cutting_angle_valid",
 ]
 
 #: Zelenin's teeth coefficient used by the dissertation (Table 5.2: z = 1.2, the a = b entry of
 #: Table 2.2); Table 2.1 has no row for a 4.6 m wide dipper.
 ZELENIN_Z = 1.2
-#: Names accepted by ``digging_loads(cutting_model=...)``.
-CUTTING_MODELS = ("zelenin", "mckyes")
 
 #: [rad] McKyes' rake angle is clipped to [RAKE_MIN, RAKE_MAX]: cot(alpha) diverges at 0, and the
 #: planar wedge of McKyes (1985) is derived for blades no steeper than vertical.

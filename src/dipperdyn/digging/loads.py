@@ -26,7 +26,8 @@ from ..materials import Material, load_material
 from ..params import ShovelParams
 from . import dissertation as diss
 from .consistency import LoadEvent, first_event
-from .cutting import CUTTING_MODELS, cutting_angle, cutting_angle_valid, mckyes_resistance, zelenin_resistance
+from .cutting import cutting_angle
+from .models import Cut, get_cutting_model
 from .geometry import depth_of_cut, swept_area, unit_tangent
 from .payload import fill_rectangle, payload_acceleration, polygon_centroid, rectangle_moments, rectangle_vertices, rotate_to_world
 from .sidewall import side_wall_thrust, uniform_side_wall_thrust
@@ -193,7 +194,8 @@ def digging_loads(
         material: a :class:`Material` (a shipped name or TOML path is also accepted).
         c0: Zelenin C0; ``None`` takes ``material.c0``. The dissertation model scales its fits
             (5.12)-(5.13), made at C0 = 10, by C0 / 10 (Zelenin's force is proportional to C0).
-        cutting_model: ``"zelenin"`` (2.7) or ``"mckyes"`` (2.3) (dipperdyn model only).
+        cutting_model: a registered cutting model (:func:`~dipperdyn.digging.cutting_models`):
+            ``"zelenin"`` (2.7) or ``"mckyes"`` (2.3) built in (dipperdyn model only).
         include_f5: add the payload inertia -m a_centroid to ``payload_force`` (off, section 3.2).
         f2: [N] magnitude of Hemami's f2 (material moving towards the bucket), applied at the
             payload centroid against the motion; 0 by default (section 3.2).
@@ -210,11 +212,8 @@ def digging_loads(
     c0v = material.c0 if c0 is None else _check_positive("c0", c0, MaterialError)
     if material.density <= 0:  # pragma: no cover - Material validates; kept for duck-typed inputs
         raise MaterialError(f"digging_loads: material '{material.name}' density must be > 0, got {material.density!r}")
-    cm = str(cutting_model).lower()
-    if cm == "balovnev":
-        raise ParameterError("digging_loads: cutting_model 'balovnev' is not implemented; use 'zelenin' or 'mckyes'")
-    if cm not in CUTTING_MODELS:
-        raise ParameterError(f"digging_loads: unknown cutting_model {cutting_model!r} (choose from {', '.join(CUTTING_MODELS)})")
+    cut_model = get_cutting_model(cutting_model)
+    cm = cut_model.name
     if lm == "dissertation" and cm != "zelenin":
         raise ParameterError("digging_loads: the dissertation model uses its Zelenin fits (5.12)-(5.13); cutting_model must be 'zelenin'")
     f2v = _check_positive("f2", f2, allow_zero=True)
@@ -248,15 +247,15 @@ def digging_loads(
         Fc = Ft[:, None] * x4 + Fn[:, None] * y4
         Fr = np.hypot(Ft, Fn)
     else:
-        if cm == "zelenin":
-            Fr = zelenin_resistance(d, W, beta_c, c0v)
-        else:
-            Fr = mckyes_resistance(d, W, beta_c, material, speed=np.hypot(traj.xd, traj.yd), gravity=g)
+        cut = Cut(depth=np.maximum(d, 0.0), width=W, cutting_angle=beta_c, speed=np.hypot(traj.xd, traj.yd),
+                  c0=c0v, material=material, gravity=g)
+        Fr = np.broadcast_to(np.asarray(cut_model.resistance(cut), float), d.shape)
         Fr = np.where(d > 0, Fr, 0.0)
         Fc = -Fr[:, None] * that
         Ft = np.einsum("ij,ij->i", Fc, x4)
         Fn = np.einsum("ij,ij->i", Fc, y4)
-    out_of_range = (d > 0) & ~cutting_angle_valid(beta_c)
+    lo, hi = cut_model.valid_range
+    out_of_range = (d > 0) & ~((beta_c >= lo - 1e-12) & (beta_c <= hi + 1e-12))
 
     # --- payload f1 ----------------------------------------------------------------------------
     A = swept_area(traj)
