@@ -103,6 +103,7 @@ nav:
       - Fatigue under the duty: fatigue.md
   - Studies:
       - Sweeps and experiment series: sweeps.md
+      - Experiment series (experiments all): experiments.md
   - Verification:
       - Symbolic derivation (CasADi): symbolic.md
       - Verification report: verification.md

@@ -122,6 +122,18 @@ CASES = [
     ("stress-bad-mesh-size", lambda d: ["stress", "--mesh-size", "-1", "--dt", "0.1", "--out", str(d / "o")],
      ["mesh size", "> 0", "-1"]),
     ("sweep-file-missing", lambda d: ["sweep", str(d / "nofile.toml"), "--out", str(d / "o")], ["nofile.toml"]),
+    ("sweep-model-conflicts-with-file", lambda d: ["sweep", _write(d / "s.toml", 'stage = "dig"\n[options]\n'
+                                                   'model = "dissertation"\n[axes]\nc0 = [10.0]\n'),
+                                                   "--model", "dipperdyn", "--workers", "0", "--out", str(d / "o")],
+     ["s.toml", "model 'dissertation'", "--model dipperdyn"]),
+    ("sweep-model-in-file-unknown", lambda d: ["sweep", _write(d / "s.toml", 'stage = "dig"\n[axes]\n'
+                                               'model = ["dipperdyn", "zelenin"]\n'), "--workers", "0",
+                                               "--out", str(d / "o")],
+     ["s.toml", "input 'model'", "zelenin"]),
+    ("sweep-model-on-stage-without-loads", lambda d: ["sweep", _write(d / "s.toml", 'stage = "cracks"\n[axes]\n'
+                                                      'crack = ["I"]\ncrack_size = [0.0127]\n'),
+                                                      "--model", "dissertation", "--workers", "0", "--out", str(d / "o")],
+     ["cracks", "computes no loads"]),
 ]
 
 
@@ -158,6 +170,8 @@ ARGPARSE_CASES = [
     ("unknown-option", ["kinematics", "--bogus", "--out", "o"], ["--bogus"]),
     ("missing-out", ["kinematics"], ["--out"]),
     ("unknown-command", ["nosuchcommand"], ["nosuchcommand"]),
+    ("sweep-unknown-model", ["sweep", "s.toml", "--model", "nope", "--out", "o"], ["--model", "nope"]),
+    ("experiments-all-unknown-model", ["experiments", "all", "--model", "nope", "--out", "o"], ["--model", "nope"]),
 ]
 
 

@@ -37,3 +37,65 @@ def test_experiments_all(tmp_path: Path):
     # rerun: every point is already stored, nothing is recomputed and the report is rewritten
     assert main(args) == 0
     assert len(load(out / "series-2")) == 8
+
+
+class _Stop(Exception):
+    """Raised by the fake sweep runner: the test looks at what would have run, not the run."""
+
+
+def _capture(monkeypatch):
+    """Record the sweep specs ``run_all`` builds and stop at the first sweep it would run."""
+    import dipperdyn.sweep as sweep
+
+    specs, real = [], sweep.parse_spec
+
+    def parse_spec(*a, **kw):
+        specs.append(real(*a, **kw))
+        return specs[-1]
+
+    def run(*a, **kw):
+        raise _Stop
+
+    monkeypatch.setattr(sweep, "parse_spec", parse_spec)
+    monkeypatch.setattr(sweep, "run", run)
+    return specs
+
+
+@pytest.mark.parametrize("model", ["dipperdyn", "dissertation"])
+def test_experiments_all_model_threads_to_every_load_series(tmp_path, monkeypatch, model):
+    """--model reaches every point of the series that dig (I and II), is recorded in
+    experiments.json before any point runs, and the default leaves the specs (and so the
+    stores of earlier runs) as they were. The stage tests (tests/sweep/test_stages.py) show
+    that the model input changes the dig and the stresses."""
+    specs = _capture(monkeypatch)
+    out = tmp_path / "exp"
+    with pytest.raises(_Stop):
+        main(["experiments", "all", "--model", model, "--mesh-size", "0.45", "--steps", "4",
+              "--workers", "0", "--quiet", "--out", str(out)])
+    s2, s1, cr = specs
+    for spec in (s2, s1):
+        assert spec.stage == "stress"
+        assert {p.inputs["model"] for p in spec.points} == {model}
+        assert ("model" in spec.options) == (model != "dipperdyn")
+    assert "model" not in cr.points[0].inputs  # the crack series takes no dig
+    assert json.loads((out / "experiments.json").read_text())["model"] == model
+
+
+def test_experiments_all_refuses_to_resume_with_another_model(tmp_path, monkeypatch, capsys):
+    from dipperdyn.errors import SweepError
+    from dipperdyn.experiments import run_all
+
+    _capture(monkeypatch)
+    out = tmp_path / "exp"
+    with pytest.raises(_Stop):
+        run_all(out, mesh_size=0.45, steps=4, workers=0, progress=False, model="dissertation")
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(SweepError, match=r"computed with the dissertation load model .* use another --out"):
+        run_all(out, mesh_size=0.45, steps=4, workers=0, progress=False)  # default dipperdyn
+    assert sorted(p.name for p in out.iterdir()) == before  # nothing written
+    # the CLI: one line, exit 2
+    rc = main(["experiments", "all", "--model", "dipperdyn", "--workers", "0", "--quiet", "--out", str(out)])
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert rc == 2 and len(err) == 1 and "dissertation load model" in err[0]
+    with pytest.raises(SweepError, match="model must be one of dipperdyn, dissertation"):
+        run_all(tmp_path / "other", model="nope")

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["run_all", "series_fits", "SeriesFits", "SERIES_II_MATERIALS", "CRACK_GRID"]
+__all__ = ["run_all", "check_run_model", "RUN_FORMAT", "series_fits", "SeriesFits", "SERIES_II_MATERIALS", "CRACK_GRID"]
 
 SERIES_II_MATERIALS = ["coal", "base", "soil", "copper-ore", "limestone", "oil-sands", "granite", "iron-ore"]
 PLATE_SIZES = [0.00635, 0.0127, 0.01905, 0.0254, 0.0381, 0.0508, 0.0762]  # Table 6.3, 0.25"-3" [m]
@@ -78,11 +78,18 @@ def series_fits(d2, d1, dc) -> SeriesFits:
     return SeriesFits(d2, d1, dc, fits, cracks)
 
 
-def _specs(preset: str | None, params: str | None, mesh_size: float, steps: int, dt: float, c0_values):
+#: What ``run_all`` records in ``DIR/experiments.json`` (format tag of that file).
+RUN_FORMAT = "dipperdyn.experiments/1"
+
+
+def _specs(preset: str | None, params: str | None, mesh_size: float, steps: int, dt: float, c0_values,
+           model: str = "dipperdyn"):
     from .sweep import parse_spec
 
     base = {"params": str(params)} if params else {"preset": preset or "ph4100xpc"}
     stress_opts = {"mesh_size": float(mesh_size), "steps": int(steps), "dt": float(dt), "plots": False}
+    if model != "dipperdyn":  # the default stays out of the spec: stores of earlier runs resume
+        stress_opts["model"] = model
     s2 = parse_spec({"stage": "stress", **base, "options": {**stress_opts, "c0_rule": "series2"},
                      "axes": {"material": SERIES_II_MATERIALS}}, source="series II")
     s1 = parse_spec({"stage": "stress", **base, "options": {**stress_opts, "material": "base", "c0_rule": "fixed"},
@@ -91,16 +98,44 @@ def _specs(preset: str | None, params: str | None, mesh_size: float, steps: int,
     return s2, s1, cr
 
 
+def check_run_model(out: Path, model: str) -> None:
+    """Refuse (one-line :class:`~dipperdyn.errors.SweepError`) to resume ``out`` with another
+    load model than the one its stores were made with (``out/experiments.json``), and an
+    unknown model; nothing is written."""
+    from .digging.loads import LOAD_MODELS
+    from .errors import SweepError
+
+    if model not in LOAD_MODELS:
+        raise SweepError(f"model must be one of {', '.join(LOAD_MODELS)}, got {model!r}")
+    path = out / "experiments.json"
+    if not path.exists():
+        return
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise SweepError(f"{path}: unreadable run record ({exc})") from None
+    was = old.get("model", "dipperdyn")
+    if was != model:
+        raise SweepError(f"{out}: its results were computed with the {was} load model (--model {was}); "
+                         f"resuming with --model {model} would mix the two: use another --out directory")
+
+
 def run_all(out_dir, preset: str | None = "ph4100xpc", params: str | None = None, mesh_size: float = 0.12,
             steps: int = 31, dt: float = 0.01, c0_values=(5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0),
-            workers: int | None = None, scheduler: str | None = None, progress: bool = True) -> Path:
+            workers: int | None = None, scheduler: str | None = None, progress: bool = True,
+            model: str = "dipperdyn") -> Path:
     """Run series II, series I and the crack series; write ``out_dir/index.html``.
 
     Args:
-        out_dir: output directory; sweep stores in ``series-2/``, ``series-1/``, ``cracks/``.
+        out_dir: output directory; sweep stores in ``series-2/``, ``series-1/``, ``cracks/``,
+            the run's settings (load model included) in ``experiments.json``.
         preset, params: the machine (preset name or parameter TOML).
         mesh_size: [m] dipper element size; steps: dig instants per stress point; dt: [s].
         workers, scheduler: as :func:`dipperdyn.sweep.run` (``workers=0``: in this process).
+        model: load model of the digs of series I and II, ``"dipperdyn"`` (default) or
+            ``"dissertation"`` (docs/divergences.md). The crack series takes its site stress
+            from the documented Diss. 7.2 levels, not from a dig, so no load model enters it.
+            A directory made with one model is not resumed with the other (SweepError).
     """
     import matplotlib
 
@@ -111,9 +146,17 @@ def run_all(out_dir, preset: str | None = "ph4100xpc", params: str | None = None
     from .report_page import Page
     from .sweep import load, run
 
+    from .outputs import atomic_write_text
+
     out = Path(out_dir)
+    check_run_model(out, model)
+    s2, s1, cr = _specs(preset, params, mesh_size, steps, dt, c0_values, model)  # all validated first
     out.mkdir(parents=True, exist_ok=True)
-    s2, s1, cr = _specs(preset, params, mesh_size, steps, dt, c0_values)
+    record = json.dumps({"format": RUN_FORMAT, "model": model, "mesh_size_m": float(mesh_size),
+                         "steps": int(steps), "dt_s": float(dt),
+                         "series": {"series-2": s2.hash, "series-1": s1.hash, "cracks": cr.hash}}, indent=1)
+    if not (out / "experiments.json").exists():  # the model is on disk before any point runs
+        atomic_write_text(out / "experiments.json", record)
     runs = {}
     for name, spec in (("series-2", s2), ("series-1", s1), ("cracks", cr)):
         runs[name] = run(spec, out / name, workers=workers, scheduler=scheduler, progress=progress)
@@ -122,7 +165,11 @@ def run_all(out_dir, preset: str | None = "ph4100xpc", params: str | None = None
     page = Page(out)
     page.section("Experiment design")
     page.p("Dissertation Tables 6.1-6.3 rerun with dipperdyn on the sweep runner (Dask, resumable store). "
-           f"Stress points: mesh size {mesh_size:g} m, {steps} dig instants each, dt = {dt:g} s.")
+           f"Stress points: mesh size {mesh_size:g} m, {steps} dig instants each, dt = {dt:g} s. "
+           f"Load model of the digs: <b>{model}</b> "
+           + ("(the dissertation's own assumptions and force fits, docs/divergences.md)."
+              if model == "dissertation" else "(the corrected model; --model dissertation for the "
+                                                "dissertation's own assumptions)."))
     page.table(["series", "points", "done", "failed", "store"],
                [[n, r.total, r.total - len(r.failed_ids), len(r.failed_ids), f"{n}/"] for n, r in runs.items()])
     failed = {n: r.failed_ids for n, r in runs.items() if r.failed_ids}
@@ -215,8 +262,9 @@ def run_all(out_dir, preset: str | None = "ph4100xpc", params: str | None = None
         ["stress vs density fit", "cubic (7.2.1)", f"R² = {fits.get('density_cubic', {}).get('r2', float('nan')):.4f}"],
         ["stress vs C0 fit", "linear (7.2.2)", f"R² = {fits.get('c0_linear', {}).get('r2', float('nan')):.4f}"],
     ]
-    page.table(["quantity", "dissertation", "dipperdyn"], comp_rows)
+    page.table(["quantity", "dissertation", f"dipperdyn ({model} load model)"], comp_rows)
     page.p("The dipperdyn values are read from the sweep stores of this run (dipperdyn.sweep.load). "
            "docs/stress.md and docs/fracture.md explain the differences.")
-    (out / "fits.json").write_text(json.dumps(fits, indent=2))
+    atomic_write_text(out / "fits.json", json.dumps(fits, indent=2))
+    atomic_write_text(out / "experiments.json", record)  # the settings of the stores' last run
     return page.write("dipperdyn experiments: series I, II and the crack series")

@@ -165,3 +165,106 @@ def test_dig_on_two_workers_equals_in_process(tmp_path):
     for pid in load(tmp_path / "w2")["point_id"]:
         a = (tmp_path / "serial" / "points" / pid / "dig_cycle.csv").read_bytes()
         assert a == (tmp_path / "w2" / "points" / pid / "dig_cycle.csv").read_bytes()
+
+
+def test_dig_model_input_threads_to_dig_cycle(tmp_path):
+    """`model` reaches dig_cycle: each point equals the direct call with that model (same code
+    path, bit for bit), and the two models give different loads."""
+    need("dig")
+    import dipperdyn
+    from dipperdyn.dynamics import dig_cycle
+
+    clear_cache()
+    data = {"stage": "dig", "options": {"dt": 0.02, "save_csv": False},
+            "axes": {"model": ["dipperdyn", "dissertation"]}}
+    run(parse_spec(data), tmp_path / "out", workers=0, progress=False)
+    df = load(tmp_path / "out").set_index("model")
+    assert df["status"].eq("done").all(), df["error"].tolist()
+    shovel = dipperdyn.Shovel.from_preset("ph4100xpc")
+    for model in ("dipperdyn", "dissertation"):
+        cyc = dig_cycle(shovel, material="base", c0=10.0, dt=0.02, model=model)
+        assert df.loc[model, "hoist_torque_peak"] == float(cyc.hoist_torque[int(np.argmax(np.abs(cyc.hoist_torque)))])
+        assert df.loc[model, "payload_mass_final"] == float(cyc.payload_mass[-1])
+    # the dissertation's force fits (5.12)-(5.13) are an order of magnitude below Zelenin on the
+    # geometric depth of cut (docs/divergences.md): any threading slip would make them equal
+    assert df.loc["dissertation", "cutting_resistance_peak"] < 0.2 * df.loc["dipperdyn", "cutting_resistance_peak"]
+
+
+def test_model_option_point_ids_and_errors():
+    """--model sets the model of points whose file gives none; the default keeps the point ids
+    of stores made before the input existed; conflicts and bad values are one-line errors."""
+    need("dig")
+    from dipperdyn.sweep.spec import params_dict, point_id
+
+    d = {"stage": "dig", "axes": {"c0": [5.0, 10.0]}}
+    plain, default, diss = parse_spec(d), parse_spec(d, model="dipperdyn"), parse_spec(d, model="dissertation")
+    assert [p.id for p in plain.points] == [p.id for p in default.points]
+    assert plain.hash == default.hash  # --model dipperdyn is the same sweep as no --model
+    assert not {p.id for p in plain.points} & {p.id for p in diss.points}
+    assert all(p.inputs["model"] == "dissertation" for p in diss.points)
+    assert diss.options["model"] == "dissertation"  # recorded in the store's manifest
+    # the default model is left out of the id: the id of the same inputs without the input
+    p = plain.points[0]
+    without = {k: v for k, v in p.inputs.items() if k != "model"}
+    assert p.id == point_id("dig", params_dict(p.params), without)
+    # a file that fixes the model: the same --model is fine, another is an error
+    fixed = {"stage": "dig", "options": {"model": "dissertation"}, "axes": {"c0": [5.0]}}
+    assert parse_spec(fixed, model="dissertation").points[0].id == diss.points[0].id
+    with pytest.raises(SweepError, match=r"gives model 'dissertation' and the run asks for --model dipperdyn"):
+        parse_spec(fixed, model="dipperdyn")
+    with pytest.raises(SweepError, match=r"gives model 'dipperdyn', 'dissertation'"):
+        parse_spec({"stage": "dig", "axes": {"model": ["dipperdyn", "dissertation"]}}, model="dissertation")
+    with pytest.raises(SweepError, match=r"input 'model' must be one of dipperdyn, dissertation, got 'x'"):
+        parse_spec({"stage": "dig", "options": {"model": "x"}, "axes": {"c0": [5.0]}})
+    with pytest.raises(SweepError, match=r"--model: input 'model' must be one of"):
+        parse_spec(d, model="x")
+    with pytest.raises(SweepError, match=r"stage 'cracks' computes no loads"):
+        parse_spec({"stage": "cracks", "axes": {"crack": ["I"], "crack_size": [0.0127]}}, model="dissertation")
+    with pytest.raises(SweepError, match=r"unknown option 'model' for stage 'life'"):
+        parse_spec({"stage": "life", "options": {"model": "dissertation"},
+                    "axes": {"crack": ["I"], "crack_size": [0.0127]}})
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # sfepy's pyparsing use
+def test_stress_stage_model_input(tmp_path):
+    """The stress stage's dig runs with the point's load model; both models share one mesh."""
+    need("stress")
+    clear_cache()
+    data = {"stage": "stress",
+            "options": {"mesh_size": 0.4, "mesh_kernel": "geo", "half": True, "order": 1,
+                        "steps": 5, "plots": False, "dt": 0.02},
+            "axes": {"model": ["dipperdyn", "dissertation"]}}
+    s = run(parse_spec(data), tmp_path / "out", workers=0, progress=False)
+    df = load(tmp_path / "out").set_index("model")
+    assert s.done == 2, df["error"].tolist()
+    assert (df["prepare_time"] > 0).sum() == 1  # the load model does not change the mesh
+    # different loads, different stresses (relative difference far above solver round-off)
+    a, b = df.loc["dipperdyn", "max_von_mises"], df.loc["dissertation", "max_von_mises"]
+    assert abs(a - b) > 0.01 * max(a, b)
+
+
+def test_sweep_cli_model_option(tmp_path):
+    """`dipperdyn sweep --model dissertation` computes the dissertation's loads; without it
+    the default model's, as before; the store of one is not resumed with the other."""
+    need("dig")
+    import json
+
+    from dipperdyn.cli import main
+
+    from .conftest import write_sweep
+
+    f = write_sweep(tmp_path / "dig.toml", 'stage = "dig"\n[options]\ndt = 0.02\nsave_csv = false\n'
+                                           '[axes]\nc0 = [10.0]\n')
+    clear_cache()
+    assert main(["sweep", str(f), "--workers", "0", "--quiet", "--out", str(tmp_path / "a")]) == 0
+    assert main(["sweep", str(f), "--model", "dissertation", "--workers", "0", "--quiet",
+                 "--out", str(tmp_path / "b")]) == 0
+    a, b = load(tmp_path / "a").iloc[0], load(tmp_path / "b").iloc[0]
+    assert json.loads(a["inputs"])["model"] == "dipperdyn"
+    assert json.loads(b["inputs"])["model"] == "dissertation"
+    assert a["point_id"] != b["point_id"]
+    assert b["cutting_resistance_peak"] < 0.2 * a["cutting_resistance_peak"]  # as the stage test
+    manifest = json.loads((tmp_path / "b" / "manifest.json").read_text())
+    assert manifest["spec"]["options"]["model"] == "dissertation"
+    with pytest.raises(SweepError, match="results store belongs to a different sweep"):
+        run(load_spec(f), tmp_path / "b", workers=0, progress=False)  # default model, other store

@@ -21,6 +21,9 @@ def register_experiment(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--dt", type=float, default=0.01, help="dig time step [s] (default 0.01)")
     p.add_argument("--workers", type=int, default=None, help="Dask worker processes (default: cores; 0: serial)")
     p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler")
+    from .options import add_model_option
+
+    add_model_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.set_defaults(func=run)
@@ -29,6 +32,7 @@ def register_experiment(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ..experiments import run_all
+    from .options import model_from_args
 
     if not args.mesh_size > 0:
         raise ParameterError(f"--mesh-size must be > 0 m, got {args.mesh_size}")
@@ -36,6 +40,6 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--steps must be >= 2, got {args.steps}")
     index = run_all(args.out, preset=args.preset, params=str(args.params) if args.params else None,
                     mesh_size=args.mesh_size, steps=args.steps, dt=args.dt, workers=args.workers,
-                    scheduler=args.scheduler, progress=not args.quiet)
+                    scheduler=args.scheduler, progress=not args.quiet, model=model_from_args(args))
     print(f"wrote {index}")
     return 0

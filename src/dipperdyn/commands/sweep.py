@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..digging.loads import LOAD_MODELS
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -24,6 +26,9 @@ def register(sub) -> None:
     g.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="submit to a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--retry-failed", action="store_true", help="compute points recorded as failed again")
+    p.add_argument("--model", choices=LOAD_MODELS, default=None,
+                   help="load model of the points whose sweep file gives none: dipperdyn (default) or "
+                        "dissertation (docs/divergences.md); stages dig and stress")
     p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
                    help="no progress bar (also off when stderr is not a terminal)")
     p.set_defaults(func=run)
@@ -36,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 0:
         raise SweepError(f"--workers must be >= 0, got {args.workers}")
-    spec = load_spec(args.file)  # every point validated before anything starts
+    spec = load_spec(args.file, model=args.model)  # every point validated before anything starts
     summary = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
                         retry_failed=args.retry_failed, progress=not args.quiet)
     print(f"sweep {spec.stage}: {summary} ({summary.wall_time:.1f} s)")

@@ -261,8 +261,14 @@ def _unknown_axis(key: str, stage, where: str, what: str = "axis") -> SweepError
     )
 
 
-def parse_spec(data: Mapping[str, Any], source: str = "<sweep>", base_dir: Path | None = None) -> SweepSpec:
-    """Validate a parsed sweep mapping and expand its points (see module docstring)."""
+def parse_spec(data: Mapping[str, Any], source: str = "<sweep>", base_dir: Path | None = None,
+               model: str | None = None) -> SweepSpec:
+    """Validate a parsed sweep mapping and expand its points (see module docstring).
+
+    ``model`` (``dipperdyn sweep --model``): the load model of every point whose sweep file does
+    not give the input ``model``; only for stages that compute loads (dig, stress). A sweep
+    file that gives another model (option or axis) is an error, not overridden.
+    """
     from .stages import get_stage
 
     where = source
@@ -275,10 +281,47 @@ def parse_spec(data: Mapping[str, Any], source: str = "<sweep>", base_dir: Path 
     stage = get_stage(top.stage, where=where)
     stage.require()  # raise "stage X needs ..." now, before any work
     with plausible.allow_implausible(top.allow_implausible):
-        return _parse(top, stage, source, base_dir)
+        return _parse(top, stage, source, base_dir, model)
 
 
-def _parse(top: "_Top", stage, source: str, base_dir: Path | None) -> SweepSpec:
+def _apply_model(model: str, stage, options: dict[str, Any], axes: dict[str, list[Any]],
+                 grids: list[dict[str, list[Any]]], where: str) -> None:
+    """Put the run's load model into ``options`` unless the sweep file gives the same one."""
+    from .stages import check_model
+
+    try:
+        check_model({"model": model})
+    except SweepError as exc:
+        raise SweepError(f"{where}: --model: {exc}") from None
+    if "model" not in stage.inputs:
+        raise SweepError(f"{where}: stage '{stage.name}' computes no loads (its site stress does not "
+                         f"come from a dig), so a load model (--model {model}) does not apply to it")
+    given = set()
+    if "model" in options:
+        given.add(options["model"])
+    for table in [axes, *grids]:
+        given.update(table.get("model", []))
+    if given - {model}:
+        theirs = ", ".join(repr(m) for m in sorted(given))
+        raise SweepError(f"{where}: the sweep file gives model {theirs} and the run asks for --model "
+                         f"{model}: drop one of them")
+    if not given and model != stage.inputs["model"].default:
+        options["model"] = model
+
+
+def _id_inputs(stage, inputs: dict[str, Any]) -> dict[str, Any]:
+    """The inputs that enter the point id: all but those declared ``id_at_default=False`` that
+    have their default value (see :class:`~dipperdyn.sweep.stages.Input`)."""
+    out = {}
+    for k, v in inputs.items():
+        inp = stage.inputs.get(k)
+        if inp is not None and not inp.id_at_default and v == inp.default:
+            continue
+        out[k] = v
+    return out
+
+
+def _parse(top: "_Top", stage, source: str, base_dir: Path | None, model: str | None = None) -> SweepSpec:
     where = source
     # Base parameters ---------------------------------------------------------------------
     if top.preset is not None and top.params is not None:
@@ -340,6 +383,8 @@ def _parse(top: "_Top", stage, source: str, base_dir: Path | None) -> SweepSpec:
         grids.append(gt)
     if not axes and not grids:
         raise SweepError(f"{where}: no axes: add an [axes] table with at least one axis")
+    if model is not None:
+        _apply_model(model, stage, options, axes, grids, where)
 
     # Expand and validate every point -------------------------------------------------------
     blocks = [axes | g for g in grids] if grids else [axes]
@@ -364,7 +409,7 @@ def _parse(top: "_Top", stage, source: str, base_dir: Path | None) -> SweepSpec:
                 stage.check(inputs, params)
             except SweepError as exc:
                 raise SweepError(f"{where}: point {_fmt(values)}: {exc}") from None
-            pid = point_id(stage.name, params_dict(params), inputs)
+            pid = point_id(stage.name, params_dict(params), _id_inputs(stage, inputs))
             if pid in ids:
                 raise SweepError(f"{where}: point {_fmt(values)} appears twice (overlapping grids)")
             ids[pid] = len(points)
@@ -380,8 +425,11 @@ def _fmt(values: Mapping[str, Any]) -> str:
     return "(" + ", ".join(f"{k}={v!r}" for k, v in values.items()) + ")"
 
 
-def load_spec(path: Path | str) -> SweepSpec:
-    """Read and validate a sweep TOML file; raise :class:`SweepError` naming the bad key."""
+def load_spec(path: Path | str, model: str | None = None) -> SweepSpec:
+    """Read and validate a sweep TOML file; raise :class:`SweepError` naming the bad key.
+
+    ``model``: the load model of the points whose file does not give one (see :func:`parse_spec`).
+    """
     path = Path(path)
     try:
         text = path.read_bytes().decode("utf-8")
@@ -397,4 +445,4 @@ def load_spec(path: Path | str) -> SweepSpec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SweepError(f"{path}: invalid TOML: {exc}") from None
-    return parse_spec(data, source=str(path), base_dir=path.parent)
+    return parse_spec(data, source=str(path), base_dir=path.parent, model=model)

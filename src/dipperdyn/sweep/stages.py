@@ -42,6 +42,9 @@ __all__ = [
     "DigStage", "StressStage", "CracksStage", "LifeStage", "SelftestStage", "TABLE_6_2_MATERIALS",
 ]
 
+#: The default load model of the stages that compute loads (``dig_cycle(model=...)``).
+DEFAULT_MODEL = "dipperdyn"
+
 # Table 6.2 of the dissertation: materials of experiment series II (density kg/m³).
 TABLE_6_2_MATERIALS = {
     "base": 1450.0, "coal": 1200.0, "soil": 1700.0, "copper-ore": 2000.0, "limestone": 2400.0,
@@ -62,6 +65,17 @@ class Input:
     required: bool = False
     doc: str = ""
     quantity: str | None = None
+    id_at_default: bool = True
+    """Whether the input enters the point id when it has its default value. ``False`` for an
+    input added to a stage later whose default is what the stage computed before it existed:
+    stores made before keep their point ids, and any other value still gets its own id."""
+
+
+#: The ``model`` input of the stages that compute loads: ``"dipperdyn"`` (the corrected model)
+#: or ``"dissertation"`` (its own stated assumptions, docs/divergences.md). Left out of the
+#: point id at its default, so stores made before the input existed keep their ids.
+MODEL_INPUT = Input(str, DEFAULT_MODEL, doc="load model: 'dipperdyn' or 'dissertation' (docs/divergences.md)",
+                    id_at_default=False)
 
 
 class Stage:
@@ -201,6 +215,15 @@ def _check_material(inputs: dict[str, Any]) -> None:
         raise SweepError(f"unknown material '{m}' (known: {', '.join(names)})")
 
 
+def check_model(inputs: dict[str, Any]) -> None:
+    """SweepError unless the input ``model`` names a load model of ``dig_cycle``."""
+    from ..digging.loads import LOAD_MODELS
+
+    m = inputs.get("model", DEFAULT_MODEL)
+    if m not in LOAD_MODELS:
+        raise SweepError(f"input 'model' must be one of {', '.join(LOAD_MODELS)}, got {m!r}")
+
+
 # dig -----------------------------------------------------------------------------------------
 def _dig_cycle_function(stage: str = "dig") -> Callable:
     import dipperdyn
@@ -230,6 +253,7 @@ class DigStage(Stage):
         "c0_rule": Input(str, "fixed", doc="'fixed', 'material' or 'series2'"),
         "dt": Input(float, 1e-3, doc="time step [s]", quantity="time_step"),
         "save_csv": Input(bool, True, doc="write points/<id>/dig_cycle.csv (about 1 s, 2 MB at dt = 1 ms)"),
+        "model": MODEL_INPUT,
     }
     outputs = {
         "hoist_torque_peak": "N·m, hoist torque at its largest magnitude",
@@ -257,6 +281,7 @@ class DigStage(Stage):
         if inputs["c0_rule"] not in ("fixed", "material", "series2"):
             raise SweepError(f"input 'c0_rule' must be 'fixed', 'material' or 'series2', got {inputs['c0_rule']!r}")
         _check_material(inputs)
+        check_model(inputs)
 
     def group_key(self, point):
         return point.params  # frozen dataclass: hashable, equal params share one Shovel
@@ -278,7 +303,8 @@ class DigStage(Stage):
         return materials.series2_c0(materials.load_material(inputs["material"]), c0_ref=inputs["c0"])
 
     def cycle(self, shovel, inputs):
-        return _dig_cycle_function()(shovel, material=inputs["material"], c0=self.c0_of(inputs), dt=inputs["dt"])
+        return _dig_cycle_function()(shovel, material=inputs["material"], c0=self.c0_of(inputs), dt=inputs["dt"],
+                                     model=inputs.get("model", DEFAULT_MODEL))
 
     def run(self, point, prepared, outdir: Path) -> dict[str, Any]:
         import numpy as np
@@ -329,6 +355,7 @@ class StressStage(Stage):
         "half": Input(bool, False, doc="half model on the symmetry plane"),
         "order": Input(int, 2, doc="finite-element order (1 or 2)"),
         "plots": Input(bool, True, doc="write the PNG contour and history plots"),
+        "model": MODEL_INPUT,
     }
     outputs = {
         "max_von_mises": "Pa, largest von Mises stress in the dipper over the cycle",
