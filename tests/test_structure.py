@@ -10,19 +10,12 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-import pytest
-
 SRC = Path(__file__).resolve().parents[1] / "src"
 PKG = SRC / "dipperdyn"
 MAX_LINES = 500
 
 #: Modules allowed over MAX_LINES for good: tables of data, not logic.
 DATA_TABLES: dict[str, str] = {}
-
-#: Modules over MAX_LINES that are being split elsewhere; this list only shrinks.
-TEMPORARY_LARGE = {
-    "dipperdyn.sweep.stages",
-}
 
 #: Cross-module private imports still to be removed where they are (module -> names); this
 #: list only shrinks.
@@ -138,17 +131,8 @@ def test_no_import_cycle():
 def test_no_module_over_max_lines():
     long = {m: sum(1 for _ in p.open(encoding="utf-8")) for m, p in MODULES.items()}
     long = {m: n for m, n in long.items() if n > MAX_LINES}
-    unexpected = {m: n for m, n in long.items() if m not in DATA_TABLES and m not in TEMPORARY_LARGE}
+    unexpected = {m: n for m, n in long.items() if m not in DATA_TABLES}
     assert not unexpected, f"modules over {MAX_LINES} lines: {unexpected}"
-
-
-@pytest.mark.parametrize("module", sorted(TEMPORARY_LARGE))
-def test_temporary_allow_list_is_still_needed(module):
-    # shrink TEMPORARY_LARGE as modules are split (a module under the limit must leave it)
-    if module not in MODULES:
-        pytest.skip(f"{module} no longer exists")
-    n = sum(1 for _ in MODULES[module].open(encoding="utf-8"))
-    assert n > MAX_LINES, f"{module} has {n} lines: remove it from TEMPORARY_LARGE"
 
 
 def test_temporary_private_imports_are_still_there():

@@ -1,0 +1,38 @@
+"""Stage adapters: what a sweep point computes, and their registry.
+
+* :mod:`.base`: the contract (:class:`Input`, :class:`Stage`), the registry :data:`STAGES`
+  (:func:`register`, :func:`get_stage`) and the per-process cache of prepared objects
+  (:func:`prepared`, :func:`clear_cache`);
+* :mod:`.dig`: ``dig``, one dig cycle (:func:`dipperdyn.dig_cycle`) per point;
+* :mod:`.stress`: ``stress``, the dipper stress history of a dig (:mod:`dipperdyn.stress`);
+* :mod:`.fracture`: ``cracks`` and ``life`` (:mod:`dipperdyn.fracture`);
+* :mod:`.selftest`: ``selftest``, a tiny stage that sleeps, raises or kills its own worker on
+  request (the tests, and checking a cluster).
+
+A stage of another package subclasses :class:`Stage` and registers itself::
+
+    from dipperdyn.sweep.stages import Input, Stage, register
+
+See ``docs/sweeps.md`` ("Writing a stage").
+"""
+
+from __future__ import annotations
+
+from .base import (
+    DEFAULT_MODEL, MODEL_INPUT, STAGES, Input, Stage, check_material, check_model, check_positive,
+    clear_cache, get_stage, prepared, register,
+)
+from .dig import DigStage
+from .fracture import CracksStage, LifeStage
+from .selftest import SelftestStage
+from .stress import StressStage
+
+__all__ = [
+    "Input", "Stage", "STAGES", "register", "get_stage", "prepared", "clear_cache",
+    "DigStage", "StressStage", "CracksStage", "LifeStage", "SelftestStage",
+    "DEFAULT_MODEL", "MODEL_INPUT", "check_positive", "check_material", "check_model",
+]
+
+for _stage in (DigStage(), StressStage(), CracksStage(), LifeStage(), SelftestStage()):
+    register(_stage)
+del _stage
