@@ -72,3 +72,101 @@ def test_load_model_is_forwarded_only_when_asked(monkeypatch):
         run_chain(None, "V", 0.05, a_critical=0.1, dt=0.01)
     with pytest.raises(ParameterError, match="no load models"):
         run_chain(None, "V", 0.05, a_critical=0.1, dt=0.01, model="dissertation")
+
+
+def _no_heavy_work(monkeypatch):
+    """Make the dig and the FE stress fail the test if the chain reaches them."""
+    import importlib
+
+    import dipperdyn.dynamics as dyn
+
+    ds = importlib.import_module("dipperdyn.stress.dig_stress")  # the module, not the function
+
+    def dig(*a, **kw):
+        raise AssertionError("the dig ran before the size range was checked")
+
+    def stress(*a, **kw):
+        raise AssertionError("the FE stress ran before the size range was checked")
+
+    monkeypatch.setattr(dyn, "dig_cycle", dig)
+    monkeypatch.setattr(ds, "dig_stress", stress)
+
+
+@pytest.mark.parametrize("sif, crack, a_critical, limit_mm", [
+    # Newman-Raju a/t <= 0.8 at a/c = 0.5: c <= 0.8 t / 0.5, t the geometry's plate thickness
+    ("newman-raju", "V", 0.2, 0.8 * 101.6 / 0.5),   # bottom plate, 101.6 mm
+    ("newman-raju", "I", 0.13, 0.8 * 76.2 / 0.5),   # side wall, 76.2 mm
+    ("fem", "V", 0.2, 0.8 * 101.6 / 0.5),
+    ("seed", "V", 0.16, 3 * 50.0),                  # no declared range: 3 a0, as the chain's rule
+])
+def test_a_critical_beyond_the_sif_range_is_refused_before_the_dig(monkeypatch, sif, crack, a_critical, limit_mm):
+    _no_heavy_work(monkeypatch)
+    with pytest.raises(ParameterError, match=r"a_critical .* mm is beyond the SIF source's range \((\d+\.?\d*) mm") as e:
+        run_chain(None, crack, 0.05, a_critical=a_critical, sif=sif)
+    got = float(str(e.value).split("range (")[1].split(" mm")[0])
+    assert got == pytest.approx(limit_mm, rel=1e-3)  # printed to 4 significant digits
+    # inside the range the chain goes on to the dig (which the fake refuses)
+    with pytest.raises(AssertionError, match="dig ran"):
+        run_chain(None, crack, 0.05, a_critical=0.1, sif=sif if sif != "seed" else "newman-raju")
+
+
+def test_a0_beyond_the_range_without_a_critical_is_refused_before_the_dig(monkeypatch):
+    _no_heavy_work(monkeypatch)
+    with pytest.raises(ParameterError, match=r"a0 130 mm is beyond the SIF source's range \(121.9 mm"):
+        run_chain(None, "I", 0.13)
+
+
+def test_early_range_is_the_sources_own(monkeypatch):
+    """The limit checked before the work equals the ``max_size`` the source reports after it:
+    Newman-Raju and seed directly; the fem and fem-submodel routes with their solvers replaced
+    by fakes (only the size bookkeeping is compared, no FE runs)."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from dipperdyn import crack_sites
+    from dipperdyn.chain import site_plate_thickness, sif_size_limit
+    from dipperdyn.fracture.fem import problems
+    from dipperdyn.fracture.sif import delta_k_for
+    from dipperdyn.params import load_preset
+    from dipperdyn.stress.geometry import load_dipper_geometry
+
+    params = load_preset("ph4100xpc")
+    g = load_dipper_geometry(params=params)
+    # the thickness the FE site stress takes: the geometry's plate of the crack's component
+    assert site_plate_thickness(crack_preset("V"), params) == g.bottom_thickness
+    assert site_plate_thickness(crack_preset("II"), params) == g.side_thickness
+    assert site_plate_thickness(crack_preset("VIII"), params) is None  # teeth: measured on the mesh
+    monkeypatch.setattr(problems, "fem_surface_crack", lambda t, b, a, c, **kw: SimpleNamespace(
+        k_deepest=1e6 * c, K_I=np.array([1e6 * c])))
+
+    class Sub:
+        def __init__(self, c):
+            self.at_max = SimpleNamespace(phi=np.array([0.1, 1.5, 3.0]))
+            self.delta_k = np.full(3, 1e6 * c)
+            self.delta_k_deepest = 1e6 * c
+
+    monkeypatch.setattr(crack_sites, "site_submodel", lambda res, cr, a=None, c=None, **kw: Sub(c))
+    for name in ("I", "V", "VIII", "rep-side"):
+        cr = crack_preset(name)
+        cr_t = replace(cr, thickness=0.09)  # another thickness than the preset's
+        for aspect in (None, 0.3):
+            opts = {} if aspect is None else {"aspect": aspect}
+            st = SiteStress(50e6, 0.0, "test")
+            assert sif_size_limit(cr_t, "newman-raju", 0.01, **opts) == delta_k_for(cr_t, "newman-raju", stress=st, **opts).max_size
+            assert sif_size_limit(cr_t, "fem", 0.01, **opts) == pytest.approx(
+                delta_k_for(cr_t, "fem", stress=st, **opts).max_size, rel=1e-12)
+            assert sif_size_limit(cr_t, "fem-submodel", 0.01, **opts) == pytest.approx(
+                crack_sites.submodel_delta_k(cr_t, result=object(), **opts).max_size, rel=1e-12)
+    assert sif_size_limit(crack_preset("V"), "no-such-source", 0.05) is None
+
+
+def test_life_cli_refuses_a_critical_beyond_range_before_fe(tmp_path, monkeypatch, capsys):
+    from dipperdyn.cli import main
+
+    _no_heavy_work(monkeypatch)
+    out = tmp_path / "o"
+    rc = main(["life", "--crack", "V", "--a0", "50mm", "--a-critical", "200mm", "--out", str(out)])
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert rc == 2 and len(err) == 1
+    assert "a_critical 200 mm is beyond the SIF source's range (162.6 mm, newman-raju at crack V" in err[0]
+    assert not out.exists()

@@ -13,6 +13,10 @@ it, so for the same crack, machine, material and options they give the same
 ``days_to_critical``; both write ``life.json`` with :func:`write_life_json` (schema
 :data:`LIFE_SCHEMA`).
 
+Sizes beyond the SIF source's valid range are refused before the dig and the FE work: the range
+follows from the crack's geometry (:func:`sif_size_limit`, at the plate thickness the FE site
+stress will take, :func:`site_plate_thickness`); the life is never extrapolated.
+
 A life always rests on a stress that was computed (the chain) or given (``stress=``); the
 dissertation's own SIF fits (``sif="seed"``, Diss. (7.5)-(7.13)) fix both stress and geometry
 and are read as a in mm and ΔK in MPa·√m (:data:`SEED_READING`).
@@ -33,7 +37,9 @@ from .chain_result import LIFE_SCHEMA, ChainResult, write_life_json
 from .errors import CrackError, DipperdynError, ParameterError
 
 __all__ = ["LIFE_SCHEMA", "SEED_READING", "ChainResult", "run_chain", "write_life_json",
-           "check_chain_inputs", "MODELS", "REFERENCE_STARTS_M"]
+           "check_chain_inputs", "MODELS", "REFERENCE_STARTS_M", "sif_size_limit",
+           "site_plate_thickness", "check_size_range", "GEOMETRIC_RANGE_SOURCES",
+           "NEWMAN_RAJU_MAX_A_T"]
 
 #: The unit reading of the dissertation's SIF polynomials (7.5)-(7.13) used by ``sif="seed"``
 #: (no units printed there; see docs/fracture.md, "Reading the printed fits").
@@ -134,18 +140,76 @@ def _dig(shovel, material, c0, model, dt, progress):
     return traj, joints, cycle
 
 
+#: SIF sources whose valid range follows from the crack's geometry alone (plate thickness t,
+#: width b, growth aspect a/c), so the chain checks the sizes against it before the dig:
+#: ``fem``/``fem-qp`` solve up to min(Newman-Raju limit, 0.85 t/(a/c), 0.75 b) and
+#: ``fem-submodel`` up to min(Newman-Raju limit, 0.85 t/(a/c))
+#: (:func:`dipperdyn.fracture.fem.fem_delta_k`, :func:`dipperdyn.crack_sites.submodel_delta_k`,
+#: both at their default a/t limit 0.8). ``newman-raju`` and ``seed`` are asked directly.
+GEOMETRIC_RANGE_SOURCES = ("newman-raju", "seed", "fem", "fem-qp", "fem-submodel")
+
+#: a/t limit of the Newman-Raju equations the SIF sources use by default (Newman and Raju 1981:
+#: the equations are fitted for a/t <= 0.8).
+NEWMAN_RAJU_MAX_A_T = 0.8
+
+
+def site_plate_thickness(crack, params) -> float | None:
+    """[m] Thickness of the dipper plate at ``crack``'s site, as the FE site stress takes it
+    (the geometry's plate thickness of the crack's component, :func:`dipperdyn.crack_sites.
+    site_stress_history`), from the dipper geometry of ``params`` alone; ``None`` where the
+    site stress measures it on the mesh (the teeth, which have no plate thickness)."""
+    from .crack_sites import COMPONENT_PATTERNS
+    from .stress.geometry import load_dipper_geometry
+
+    pats = COMPONENT_PATTERNS.get(str(crack.component).lower(), ())
+    plates = load_dipper_geometry(params=params).plate_thicknesses()
+    ts = {float(t) for name, (t, _axis) in plates.items() if any(name.startswith(p) for p in pats)}
+    return ts.pop() if len(ts) == 1 else None
+
+
+def sif_size_limit(crack, sif: str, a0: float, *, aspect: float | None = None,
+                   as_printed: bool = False) -> float | None:
+    """[m] Largest crack size c for which the SIF source ``sif`` is valid at ``crack`` (its
+    thickness, width and growth aspect ``aspect``), known before any dig or FE work; ``None``
+    for a source outside :data:`GEOMETRIC_RANGE_SOURCES`, whose range only its result tells.
+    A source that declares no range (``seed``) is valid up to 3 a0, as in :func:`run_chain`."""
+    from .fracture.sif import SiteStress, delta_k_for, growth_aspect, max_valid_c
+
+    s = _norm_sif(sif)
+    if s not in GEOMETRIC_RANGE_SOURCES:
+        return None
+    if s == "seed":
+        return float(getattr(delta_k_for(crack, s, corrected=not as_printed), "max_size", 3 * a0))
+    if s == "newman-raju":  # the source itself, on a unit stress (its range is the geometry's)
+        opts = {} if aspect is None else {"aspect": aspect}
+        return float(delta_k_for(crack, s, stress=SiteStress(1e6, 0.0, "range probe"), **opts).max_size)
+    k = growth_aspect(crack, aspect)
+    t, b = float(crack.thickness), float(crack.b)
+    c = max_valid_c(k, t, b, NEWMAN_RAJU_MAX_A_T)
+    if s in ("fem", "fem-qp"):
+        return float(min(c, 0.85 * t / k, 0.75 * b))
+    return float(min(c, 0.85 * t / k))  # fem-submodel
+
+
+def check_size_range(a0: float, a_critical: float | None, a_max: float, where: str = "") -> None:
+    """ParameterError if ``a_critical`` (or, without it, ``a0``) [m] is beyond ``a_max`` [m], the
+    SIF source's range: the chain never extrapolates a SIF source."""
+    at = f", {where}" if where else ""
+    if a_critical is not None and a_critical > a_max:
+        raise ParameterError(f"a_critical {a_critical * 1e3:g} mm is beyond the SIF source's range "
+                             f"({a_max * 1e3:.4g} mm{at})")
+    if a_critical is None and a0 >= a_max:
+        raise ParameterError(f"a0 {a0 * 1e3:g} mm is beyond the SIF source's range ({a_max * 1e3:.4g} mm{at})")
+
+
 def _critical(dk, a0, a_max, a_critical, rate_limit, k_ic, r_ratio, C, m, cpd):
     from .fracture.life import critical_size_kic, critical_size_rate
 
+    check_size_range(a0, a_critical, a_max)
     if a_critical is not None:
-        if a_critical > a_max:  # never extrapolate the SIF source
-            raise ParameterError(f"a_critical {a_critical * 1e3:g} mm is beyond the SIF source's range "
-                                 f"({a_max * 1e3:g} mm)")
         if a_critical <= a0:
             raise ParameterError(f"a_critical {a_critical * 1e3:g} mm must exceed a0 {a0 * 1e3:g} mm")
         return float(a_critical), "given"
-    if a0 >= a_max:
-        raise ParameterError(f"a0 {a0 * 1e3:g} mm is beyond the SIF source's range ({a_max * 1e3:g} mm)")
     if rate_limit is not None:
         ac = critical_size_rate(dk, C, m, a0, a_max, rate_limit=rate_limit, cycles_per_day=cpd)
         how = "rate limit"
@@ -259,6 +323,21 @@ def run_chain(
         shovel = Shovel.from_preset()
     C, m = (float(v) for v in paris)
     K_IC = K_IC_DEFAULT if k_ic is None else float(k_ic)
+    # the SIF source's range, before the dig and the FE: the FE site stress of a plate crack
+    # takes the geometry's plate thickness (known now); fem-submodel keeps the crack's own
+    fe_site = s not in ("seed", "fem-submodel") and stress is None
+    if fe_site:
+        from .digging.loads import params_for_model
+
+        t_site = site_plate_thickness(cr, params_for_model(shovel.params, model))
+        range_crack = None if t_site is None else replace(cr, thickness=t_site)
+    else:
+        range_crack = cr
+    if range_crack is not None:
+        a_lim = sif_size_limit(range_crack, s, a0, aspect=aspect, as_printed=as_printed)
+        if a_lim is not None:
+            check_size_range(a0, a_critical, a_lim, f"{s} at crack {cr.name}, "
+                             f"t = {range_crack.thickness * 1e3:.4g} mm")
     traj = joints = cycle = res = site = None
     hot = sub = sub_nr = sites = None
     site_st = stress

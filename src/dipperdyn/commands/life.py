@@ -10,7 +10,9 @@ the same chain as ``dipperdyn report`` (:func:`dipperdyn.chain.run_chain`), so b
 same days. ``--stress-range`` gives the stress instead (no FE); ``--sif seed`` reproduces the
 dissertation's own SIF fits. Lengths need a unit ("50mm", "2in", "0.05m"). Without
 ``--a-critical`` the critical size is where K_max = ΔK/(1-R) reaches ``--k-ic``, or with
-``--rate-limit 4mm`` where the growth rate reaches that length per day. Writes DIR/life.json
+``--rate-limit 4mm`` where the growth rate reaches that length per day. A ``--a-critical``
+beyond the SIF source's valid range (Newman-Raju: a/t <= 0.8 at the site's plate thickness) is
+refused before the dig and the FE work (:func:`dipperdyn.chain.sif_size_limit`). Writes DIR/life.json
 (schema ``dipperdyn.life/1``), DIR/life.csv (a(N)) and DIR/life.png.
 """
 
