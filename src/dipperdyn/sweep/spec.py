@@ -72,7 +72,9 @@ def _clean_float(v: float) -> float:
 
 
 def point_id(stage: str, params: Mapping[str, Any], inputs: Mapping[str, Any]) -> str:
-    """Stable id of a point: hash of the stage name, full shovel parameters and stage inputs."""
+    """Stable id of a point: hash of the stage name, full shovel parameters and stage inputs
+    (the sweep passes every input except those declared ``id_at_default=False`` that have
+    their default, such as the load model ``"dipperdyn"``; see ``docs/sweeps.md``)."""
     return _sha({"stage": stage, "params": dict(params), "inputs": dict(inputs)})[:16]
 
 
