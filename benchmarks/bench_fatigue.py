@@ -54,6 +54,7 @@ def build():
     cycles = [variant_cycle(shovel, v, duty) for v in vs]
     X = [loads(c) for c in cycles]
     scale = np.max(np.abs(np.vstack(X)), axis=0)
+    scale[scale == 0] = 1.0  # a load the duty never applies (e.g. no side-wall thrust): weight 0 times 0
     rng = np.random.default_rng(17)
     sites = []
     for name in SITES:

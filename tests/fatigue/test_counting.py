@@ -85,3 +85,31 @@ def test_rainflow_matrix_keeps_counts():
     H, re, me = rainflow_matrix(c.ranges, c.means, c.count)
     assert H.sum() == pytest.approx(c.total)
     assert re[0] == 0.0 and re[-1] == pytest.approx(c.ranges.max())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_peak_valley_equals_rainflow_reversals(seed):
+    # the vectorized junction filter keeps the same values as rainflow.reversals, plateaus
+    # (repeated values, as chained residues of one variant have) included
+    rng = np.random.default_rng(50 + seed)
+    y = np.round(rng.normal(size=3000).cumsum(), 0)  # rounding makes flat stretches
+    from dipperdyn.fatigue.counting import peak_valley
+
+    ref = np.array([v for _, v in rainflow.reversals(y.tolist())])
+    assert np.array_equal(peak_valley(y), ref)
+
+
+def test_cross_cycle_range_is_counted_in_sequence_only():
+    # two digs: peak 100 then valley -20 (dig A), peak 60 then valley -80 (dig B), each back
+    # to 0. The whole history pairs A's 100 with B's -80 (range 180, ASTM over the sequence);
+    # counting each dig on its own never sees a range above B's own 140.
+    a = np.array([0.0, 100.0, -20.0, 0.0])
+    b = np.array([0.0, 60.0, -80.0, 0.0])
+    seq = np.array([0, 1] * 50)
+    whole = count_sequence([a, b], seq)
+    per = count_cycles([a, b], np.bincount(seq))
+    assert whole.ranges[whole.count > 0].max() == 180.0
+    assert per.ranges.max() == 140.0
+    # and the Miner sum (m = 3) of the whole history is the larger: 180^3 + 80^3 > 140^3 + 120^3
+    assert np.sum(whole.count * whole.ranges**3) > np.sum(per.count * per.ranges**3)
+    assert whole.total == pytest.approx(per.total)  # same number of cycles, paired differently

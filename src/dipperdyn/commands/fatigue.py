@@ -26,6 +26,9 @@ def _length_mm(text: str) -> float:
 def register(sub) -> None:
     p = sub.add_parser("fatigue", help="fatigue under the duty: rainflow, S-N damage, crack growth per site")
     add_shovel_options(p)
+    from .options import add_model_option
+
+    add_model_option(p)
     p.add_argument("--duty", type=Path, default=None, help="duty TOML (default the shipped duty)")
     p.add_argument("--cycles-per-day", type=float, default=None, help="duty cycles per day (default the duty's)")
     p.add_argument("--sites", default=None,
@@ -39,8 +42,12 @@ def register(sub) -> None:
     p.add_argument("--a-critical", default=None, help="critical half-length (default: K_max = K_IC)")
     p.add_argument("--threshold", type=float, default=None, help="ΔK_th [MPa*sqrt(m)] (default none)")
     p.add_argument("--walker-gamma", type=float, default=0.5, help="Walker exponent (default 0.5; 1 = no R effect)")
-    p.add_argument("--counting", choices=["cycle", "sequence"], default="cycle",
-                   help="count each duty cycle on its own (default, fast) or the sequence in order")
+    p.add_argument("--counting", choices=["cycle", "sequence"], default=None,
+                   help="rainflow over the whole sequence in order (ASTM E1049, cross-cycle ranges) or "
+                        "each duty cycle on its own (default: see docs/fatigue.md)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="run the sites on the Dask sweep runner with N workers (0: in this process); "
+                        "default: the runner only for large duties (docs/fatigue.md)")
     p.add_argument("--mesh-size", type=float, default=0.12, help="dipper mesh size [m] (default 0.12)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -60,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
     from ..fatigue.render import write_outputs
     from ..fracture.crack import crack_preset
     from ..fracture.life import check_cycles_per_day
+    from .options import model_from_args
 
     from ..extras import require_extra
 
@@ -83,10 +91,14 @@ def run(args: argparse.Namespace) -> int:
     opts = FatigueOptions(
         cycles_per_day=duty.cycles_per_day, detectable_c=_length_mm(args.detectable),
         a_critical=None if args.a_critical is None else _length_mm(args.a_critical),
-        dk_threshold=args.threshold, walker_gamma=args.walker_gamma, counting=args.counting)
+        dk_threshold=args.threshold, walker_gamma=args.walker_gamma,
+        **({} if args.counting is None else {"counting": args.counting}))
+    if args.workers is not None and args.workers < 0:
+        raise DutyError(f"--workers must be >= 0, got {args.workers}")
     shovel = shovel_from_args(args)
     run_ = run_fatigue(shovel, duty, options=opts, sites=sites, details=details,
-                       mesh_size=args.mesh_size, hot_spots=args.hot_spots, progress=not args.quiet)
+                       mesh_size=args.mesh_size, hot_spots=args.hot_spots, progress=not args.quiet,
+                       load_model=model_from_args(args), workers=args.workers)
     paths = write_outputs(run_.result, args.out, plots=not args.no_plots)
     for name, why in run_.skipped.items():
         print(f"site {name} skipped: {why}")

@@ -132,7 +132,8 @@ class SiteFatigue:
 @dataclass(frozen=True, eq=False)
 class FatigueResult:
     """Fatigue of every site under one duty. ``variants``: the representative digs;
-    ``n_cycles``: length of the simulated sequence; ``days``: days it covers."""
+    ``n_cycles``: length of the simulated sequence; ``days``: days it covers; ``load_model``:
+    the load model of the digs (``"dipperdyn"`` or ``"dissertation"``)."""
 
     sites: tuple
     variants: tuple
@@ -141,6 +142,7 @@ class FatigueResult:
     days: float
     source: str = ""
     timings: dict = field(default_factory=dict)
+    load_model: str = "dipperdyn"
 
     def rows(self) -> list[dict]:
         """One row per site (the columns of ``hot_spots.csv``)."""

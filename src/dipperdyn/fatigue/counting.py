@@ -13,18 +13,17 @@ point takes minutes per site. The four-point method has the property
 
 (a closed cycle only depends on its neighbours' being larger; Amzallag et al. 1994 section 4),
 so each variant is counted once (its closed cycles, times the number of times it is drawn),
-and only the short residues are chained through the sequence. The chaining state (the residue
-so far) takes values from a finite set, so each transition (state, variant) is counted by the
-library once and then looked up: the loop over the sequence is a dictionary look-up per dig.
-How many distinct states arise depends on the site: where every dig's peak differs and the
-digs return to nearly the same stress, the state is a staircase of the recent peaks and
-nearly every dig makes a new one (minutes for a year). :func:`count_cycles` is the fast
-alternative used for long duties: every cycle of duty is counted on its own, its residue
-closed by repetition (each dig is a complete load cycle from the empty dipper back to it,
-the "ground-air-ground" cycle); the year's counts are then the variants' counts times how
-often each is drawn, exact for that definition and independent of the order. It differs
-from the sequence count only in which empty-dipper valley each dig's peak is paired with;
-docs/fatigue.md gives the difference measured on the dipper's sites.
+and only the short residues (3-6 points per cycle of duty) are chained through the sequence
+and counted in order (:func:`count_sequence`: the rainflow count of the whole
+history in its strict order, as ASTM E1049-85 defines it, which pairs the largest peak of one
+dig with the deepest valley of another: the cross-cycle ranges). Cost: one pass of the library
+over the chained residues, about 6 µs a point (pure Python), 15-25 s for a year at one site.
+:func:`count_cycles` is the fast alternative: every cycle of duty is counted on its own, its
+residue closed by repetition (each dig taken as a complete load cycle from the empty dipper
+back to it); the year's counts are then the variants' counts times how often each is drawn,
+independent of the order. It misses the cross-cycle ranges (it pairs each dig's peak with
+its own empty-dipper valley), so it is unconservative; docs/fatigue.md gives the difference
+measured on the dipper's sites.
 :func:`count_direct` counts the concatenated history point by point; the tests check both
 give the same cycles.
 
@@ -41,7 +40,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["Cycles", "reversal_indices", "count_sequence", "count_cycles", "count_direct", "rainflow_matrix"]
+__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_cycles", "count_direct", "rainflow_matrix"]
 
 
 @dataclass(frozen=True)
@@ -140,8 +139,45 @@ def _to_cycles(parts: list[np.ndarray], values: np.ndarray) -> Cycles:
     return Cycles(uk // P, uk % P, cnt, values)
 
 
+def peak_valley(y) -> np.ndarray:
+    """The reversals of ``y`` [Pa] as values: consecutive equal values merged, then every
+    point kept where the slope changes sign, and both ends. Vectorized; equal to the values of
+    ``rainflow.reversals`` (tested), used where the per-cycle residues are chained."""
+    y = np.asarray(y, float)
+    if len(y) < 3:
+        return y[np.r_[True, np.diff(y) != 0]] if len(y) else y
+    y = y[np.r_[True, y[1:] != y[:-1]]]
+    if len(y) < 3:
+        return y
+    d = np.diff(y)
+    turn = d[:-1] * d[1:] < 0
+    return y[np.r_[True, turn, True]]
+
+
+def chain_residues(residues: list, sequence) -> np.ndarray:
+    """``residues[sequence[0]] + residues[sequence[1]] + ...`` as one array [Pa]
+    (vectorized gather, no Python loop over the sequence)."""
+    lens = np.array([len(r) for r in residues], dtype=np.int64)
+    flat = np.concatenate([np.asarray(r, float) for r in residues] or [np.zeros(0)])
+    offs = np.r_[0, np.cumsum(lens)[:-1]]
+    seq = np.asarray(sequence, dtype=np.int64)
+    n = lens[seq]
+    tot = int(n.sum())
+    if tot == 0:
+        return np.zeros(0)
+    start = np.repeat(offs[seq] - np.r_[0, np.cumsum(n)[:-1]], n)
+    return flat[start + np.arange(tot)]
+
+
 def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles:
-    """Rainflow cycles of the history ``reversals[sequence[0]] + reversals[sequence[1]] + ...``.
+    """Rainflow cycles of the history ``reversals[sequence[0]] + reversals[sequence[1]] + ...``
+    in its strict order (ASTM E1049-85 rainflow of the whole history, four-point form).
+
+    Each variant's closed cycles are counted once (times its occurrences); the residues of
+    the N cycles, chained in sequence order and peak-valley filtered at the junctions, are
+    then counted in one pass of ``fatpack.find_rainflow_cycles`` (the decomposition in the
+    module doc; exact, tested equal to :func:`count_direct` on the concatenated history).
+    Cost: about 6 µs per chained residue point (3-6 points per cycle of duty).
 
     Args:
         reversals: per variant, the stress values [Pa] of one cycle of duty (any 1-D history;
@@ -162,34 +198,10 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
     first = [_first_pass(r) for r in revs]
     n_v = np.bincount(seq, minlength=V).astype(float)
     parts = [np.c_[c, np.full(len(c), n_v[v])] for v, (c, _) in enumerate(first) if n_v[v]]
-    res_v = [r for _, r in first]
-    states: list[np.ndarray] = [np.zeros(0)]
-    index: dict[tuple, int] = {(): 0}
-    nxt: dict[int, int] = {}
-    emitted: dict[int, np.ndarray] = {}
-    keys = np.empty(len(seq), dtype=np.int64)
-    sid = 0
-    get = nxt.get
-    for i, v in enumerate(seq.tolist()):
-        k = sid * V + v
-        s = get(k)
-        if s is None:
-            cyc, res = _first_pass(_reversals(np.concatenate([states[sid], res_v[v]])))
-            t = tuple(res.tolist())
-            s = index.get(t)
-            if s is None:
-                s = index[t] = len(states)
-                states.append(res)
-            nxt[k] = s
-            emitted[k] = cyc
-        keys[i] = k
-        sid = s
-    uk, mult = np.unique(keys, return_counts=True)
-    for k, m in zip(uk.tolist(), mult.tolist()):
-        c = emitted[k]
-        if len(c):
-            parts.append(np.c_[c, np.full(len(c), float(m))])
-    parts.append(_residue_cycles(states[sid], residue))
+    chained = peak_valley(chain_residues([r for _, r in first], seq))
+    cyc, res = _first_pass(chained)
+    parts.append(np.c_[cyc, np.ones(len(cyc))])
+    parts.append(_residue_cycles(res, residue))
     return _to_cycles(parts, values)
 
 

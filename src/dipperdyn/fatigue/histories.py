@@ -61,14 +61,14 @@ class PhaseCycle:
     phase: np.ndarray
 
 
-def scaled_trajectory(params, time_scale: float, dt: float):
-    """The default dig path (dipperdyn's load model: the dig that leaves the bank at the bench
-    top, :func:`~dipperdyn.digging.loads.default_trajectory`) in ``time_scale`` times its
-    nominal duration."""
-    from ..digging.loads import default_trajectory
+def scaled_trajectory(params, time_scale: float, dt: float, load_model: str = "dipperdyn"):
+    """The default dig path of ``load_model`` (dipperdyn: the dig that leaves the bank at the
+    bench top; dissertation: its (5.2) path; :func:`~dipperdyn.digging.loads.default_trajectory`)
+    in ``time_scale`` times its nominal duration."""
+    from ..digging.loads import default_trajectory, params_for_model
     from ..trajectory import Trajectory
 
-    tr = default_trajectory(params, "dipperdyn", dt=dt)
+    tr = default_trajectory(params_for_model(params, load_model), load_model, dt=dt)
     s = float(time_scale)
     if s == 1.0:
         return tr
@@ -80,13 +80,15 @@ _FIELDS = ("dipper_angle_world", "payload_mass", "payload_centroid_tip", "side_w
            "side_wall_point_tip", "cutting_tangential", "cutting_normal", "tip_acceleration", "a", "v")
 
 
-def variant_cycle(shovel, variant: Variant, duty: Duty) -> PhaseCycle:
-    """The four phases of ``variant`` (module doc) as one :class:`PhaseCycle`."""
+def variant_cycle(shovel, variant: Variant, duty: Duty, load_model: str = "dipperdyn") -> PhaseCycle:
+    """The four phases of ``variant`` (module doc) as one :class:`PhaseCycle`; the dig from
+    :func:`~dipperdyn.dynamics.dig_cycle` with ``model=load_model`` (``"dipperdyn"``, the
+    default, or ``"dissertation"``: its own assumptions, docs/divergences.md)."""
     from ..dynamics import dig_cycle
 
     c0 = variant.c0
-    traj = scaled_trajectory(shovel.params, variant.time_scale, duty.dt)
-    cyc = dig_cycle(shovel, material=variant.material, c0=c0, trajectory=traj)
+    traj = scaled_trajectory(shovel.params, variant.time_scale, duty.dt, load_model)
+    cyc = dig_cycle(shovel, material=variant.material, c0=c0, trajectory=traj, model=load_model)
     mp = np.asarray(cyc.payload_mass, float)
     target = variant.fill * mp[-1]
     full = variant.fill >= 1.0 or mp[-1] <= 0  # a full dig runs to its end
@@ -152,7 +154,7 @@ def variant_cycle(shovel, variant: Variant, duty: Duty) -> PhaseCycle:
         v["cutting_normal"] = np.zeros(n)
         parts.append(block(v, ph.return_s, PHASES.index("return"), t_end))
     cat = {f: np.concatenate([p[f] for p in parts]) for f in parts[0]}
-    return PhaseCycle(params=shovel.params, **cat)
+    return PhaseCycle(params=cyc.params, **cat)
 
 
 @dataclass(frozen=True, eq=False)

@@ -58,7 +58,8 @@ def stress_model(shovel, mesh_size: float = 0.12, progress: bool = False):
 def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float | None = None,
                 options: FatigueOptions | None = None, sites=DEFAULT_SITES,
                 details: dict | None = None, model=None, mesh_size: float = 0.12,
-                extra_sites=(), hot_spots: int = 0, progress: bool = False) -> FatigueRun:
+                extra_sites=(), hot_spots: int = 0, progress: bool = False,
+                load_model: str = "dipperdyn", workers: int | None = None) -> FatigueRun:
     """Fatigue of the dipper's crack sites under ``duty``.
 
     Args:
@@ -78,9 +79,17 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
             :mod:`dipperdyn.stress.hotspots`; one per toe line), as S-N class ``IIW:FAT90``
             (load-carrying fillet weld, structural hot-spot stress) unless ``details`` names it.
         progress: progress bars.
+        load_model: the load model of every dig of the duty and of the reference dig,
+            ``"dipperdyn"`` (default) or ``"dissertation"`` (the dissertation's own assumptions,
+            :func:`dipperdyn.dynamics.dig_cycle` ``model=``; docs/divergences.md). Not to be
+            confused with ``model``, the prepared stress model.
+        workers: run the counting, damage and growth of the sites on the Dask sweep runner
+            with this many workers (0: the runner's in-process scheduler); None: in process
+            unless the duty is large (:data:`~dipperdyn.fatigue.sweep_stage.RUNNER_MIN_WORK`).
     """
     from dataclasses import replace
 
+    from ..digging.loads import check_load_model
     from ..dynamics import dig_cycle
     from ..errors import CrackError, MeshError
     from ..fracture.crack import crack_preset
@@ -88,6 +97,7 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
 
     timings = {}
     t0 = time.perf_counter()
+    load_model = check_load_model(load_model)
     if not isinstance(duty, Duty):
         duty = load_duty(duty, cycles_per_day)
     elif cycles_per_day is not None:
@@ -95,6 +105,8 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
     options = replace(options or FatigueOptions(), cycles_per_day=duty.cycles_per_day)
     details = dict(details or {})
     cracks = [crack_preset(s) for s in sites]  # unknown names fail here, before heavy work
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
+        raise FatigueInputError(f"workers must be a whole number >= 0, got {workers!r}")
     if not (isinstance(hot_spots, int) and hot_spots >= 0):
         raise FatigueInputError(f"hot_spots must be a whole number >= 0, got {hot_spots!r}")
     for name, cls in details.items():
@@ -109,13 +121,13 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
         from tqdm import tqdm
 
         it = tqdm(vs, desc="representative digs", unit="dig")
-    cycles = tuple(variant_cycle(shovel, v, duty) for v in it)
+    cycles = tuple(variant_cycle(shovel, v, duty, load_model) for v in it)
     timings["dynamics_s"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     if model is None:
         model = stress_model(shovel, mesh_size, progress)
     timings["stress_model_s"] = time.perf_counter() - t1
-    ref = dig_cycle(shovel)  # today's chain: the preset's dig, base material, C0 = 10
+    ref = dig_cycle(shovel, model=load_model)  # today's chain: the preset's dig, base material, C0 = 10
     site_objs, skipped, reference = [], {}, {}
     from ..crack_sites import site_stress_range
 
@@ -137,8 +149,14 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
     dh = DutyHistories(tuple(vs), tuple(c.phase for c in cycles), tuple(hist), reference)
     timings["histories_s"] = time.perf_counter() - t1 - timings["stress_model_s"]
     seq = draw_sequence([v.weight for v in vs], duty.n_cycles, duty.seed)
-    res = assess(dh, seq, options, source=duty.source, progress=progress)
-    res = replace(res, timings={**timings, **res.timings, "total_s": time.perf_counter() - t0})
+    from .sweep_stage import assess_on_runner, use_runner
+
+    if use_runner(len(dh.sites), len(seq), options, workers):
+        res = assess_on_runner(dh, seq, options, source=duty.source, workers=workers, progress=progress)
+    else:
+        res = assess(dh, seq, options, source=duty.source, progress=progress)
+    res = replace(res, timings={**timings, **res.timings, "total_s": time.perf_counter() - t0},
+                  load_model=load_model)
     return FatigueRun(res, duty, dh, cycles, skipped)
 
 

@@ -103,7 +103,8 @@ def _write_files(result, out: Path, plots: bool) -> dict:
     p = out / "cycles.parquet"
     cycles_dataframe(result).to_parquet(p, index=False)
     paths["cycles"] = p
-    meta = {"source": result.source, "n_cycles": result.n_cycles, "days": result.days,
+    meta = {"source": result.source, "load_model": result.load_model,
+            "n_cycles": result.n_cycles, "days": result.days,
             "variants": [v.label for v in result.variants],
             "options": {k: getattr(result.options, k) for k in result.options.__dataclass_fields__},
             "timings_s": result.timings,
@@ -171,7 +172,8 @@ def fatigue_section(result, figures_dir) -> str:
     return "\n".join([
         '<section class="fatigue">',
         "<h2>Fatigue under the duty</h2>",
-        f"<p>Duty {html.escape(result.source)}: {len(result.variants)} representative digs, "
+        f"<p>Duty {html.escape(result.source)} (load model {html.escape(result.load_model)}): "
+        f"{len(result.variants)} representative digs, "
         f"{result.n_cycles} cycles ({result.days:.4g} days at {o.cycles_per_day:g} cycles per day). "
         f"Rainflow counting ({html.escape(o.counting)}), Miner damage on the sites' S-N curves "
         f"({html.escape(o.loading)} amplitude slopes, allowed sum {o.miner_sum:g}, IIW 2016 4.3.1); "
