@@ -74,3 +74,54 @@ def test_bad_class_and_inputs():
         miner_damage(sn_curve("FAT90"), [np.nan], [1.0])
     with pytest.raises(FatigueInputError):
         miner_damage(sn_curve("FAT90"), [1e6], [-1.0])
+
+
+def _rows():
+    import csv
+    from importlib import resources
+
+    text = (resources.files("dipperdyn") / "data" / "sn_curves.csv").read_text(encoding="utf-8")
+    return list(csv.DictReader(line for line in text.splitlines() if not line.startswith("#")))
+
+
+def test_every_row_names_what_it_was_checked_against():
+    for r in _rows():
+        v = r["verified_against"].strip()
+        assert v and (v.startswith("unverified: entered from") or "/" in v), r["detail_class"]
+
+
+#: BS 7608:1993 Table 8 mean-curve constants as tabulated by the public sources named in the
+#: table's ``verified_against`` column (log10 C0, SD of log10 N, m, S0 at 1e7 cycles [MPa]).
+BS7608_SOURCE = {"B": (15.3697, 0.1821, 4.0, 100), "C": (14.0342, 0.2041, 3.5, 78),
+                 "D": (12.6007, 0.2095, 3.0, 53), "E": (12.5169, 0.2509, 3.0, 47),
+                 "F": (12.2370, 0.2183, 3.0, 40), "F2": (12.0900, 0.2279, 3.0, 35),
+                 "G": (11.7525, 0.1793, 3.0, 29), "W": (11.5662, 0.1846, 3.0, 25)}
+
+
+@pytest.mark.parametrize("cls", sorted(BS7608_SOURCE))
+def test_bs7608_rows_equal_the_verified_constants(cls):
+    lc, sd, m, s0 = BS7608_SOURCE[cls]
+    r = next(r for r in _rows() if r["standard"] == "BS7608" and r["detail_class"] == cls)
+    assert (float(r["log10_c0_mean"]), float(r["sd_log10_n"]), float(r["m1"]), float(r["delta_sigma_ref_mpa"])) == (lc, sd, m, s0)
+    assert float(r["d_sd_below_mean"]) == 2.0 and float(r["m2_variable"]) == m + 2  # Delta m = 2 beyond 1e7
+    # the design curve d = 2 SD below the mean passes through S0 at 1e7 cycles; S0 is printed
+    # to 1 MPa, so |log10 N(S0) - 7| <= m log10((S0 + 0.5) / S0)
+    c = sn_curve(f"BS7608:{cls}")
+    log_n = lc - 2 * sd - m * np.log10(s0)
+    assert abs(log_n - 7.0) <= m * np.log10((s0 + 0.5) / s0)
+    assert c.cycles(s0 * 1e6) == pytest.approx(1e7, rel=1e-12)
+
+
+def test_hot_spot_weights_are_the_linear_extrapolation():
+    # IIW type "a" surface extrapolation: the weights 1.67 / -0.67 (0.4 t, 1.0 t) and
+    # 1.5 / -0.5 (0.5 t, 1.5 t) are the straight line through the two read-out points taken to
+    # the toe; a linear stress field is reproduced exactly
+    from dipperdyn.stress.hotspots import RULES, extrapolate
+
+    assert RULES == {"fine": (0.4, 1.0), "coarse": (0.5, 1.5)}
+    assert extrapolate(1.0, 0.0, "fine") == pytest.approx(5 / 3) and round(5 / 3, 2) == 1.67
+    assert extrapolate(0.0, 1.0, "fine") == pytest.approx(-2 / 3) and round(-2 / 3, 2) == -0.67
+    assert extrapolate(1.0, 0.0, "coarse") == pytest.approx(1.5)
+    a, b = 120e6, -40e6  # sigma(x) = a + b x / t
+    for rule, (d1, d2) in RULES.items():
+        assert extrapolate(a + b * d1, a + b * d2, rule) == pytest.approx(a, rel=1e-14)
