@@ -40,9 +40,11 @@ class FatigueOptions:
         miner_sum: allowed damage sum (IIW 2016 4.3.1: 0.5 for steel).
         loading: S-N slope below the knee, ``"variable"`` (IIW: 5) or ``"constant"`` (22).
         residual: IIW 3.5.2 residual-stress level for the mean-stress factor (``"high"``: none).
-        counting: ``"cycle"`` (each cycle of duty counted on its own, residue closed: fast,
-            the default) or ``"sequence"`` (the whole sequence in order, exact chaining;
-            :mod:`~dipperdyn.fatigue.counting`).
+        counting: ``"cycle"`` (each cycle of duty counted on its own, residue closed: 0.1 s
+            per site and year, the default; misses the cross-cycle ranges) or ``"sequence"``
+            (ASTM E1049-85 rainflow of the whole sequence in its order, exact: about 18 s per
+            site and year, over the 30 s goal for 10 sites, so not the default;
+            :mod:`~dipperdyn.fatigue.counting`, docs/fatigue.md).
         residue: ``"repeat"`` (close the residue by repetition) or ``"half"``.
         detectable_c: [m] half-length of the crack found at inspection (EJ: 10 mm, a 20 mm
             long indication, the size magnetic-particle inspection of a dirty weld finds).
