@@ -116,6 +116,9 @@ def main() -> None:
         res = assess(dh, seq, opts)
         times.append(time.perf_counter() - t)
     t_fast = float(np.median(times))
+    t = time.perf_counter()
+    res_seq = assess(dh, seq, FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="sequence"))
+    t_seq = time.perf_counter() - t
     n_base = int(BASE_DAYS * duty.cycles_per_day)
     sub = seq[:n_base]
     s0 = dh.sites[4]  # site V
@@ -129,7 +132,9 @@ def main() -> None:
     d_fast_sub = sub_res.damage_per_day * BASE_DAYS
     rows = "\n".join(
         f"| {s.name} | {s.equivalent_range / 1e6:.1f} | {s.damage_per_day:.3g} | {s.days_to_initiation:.4g} | "
-        f"{(s.days_to_failure or float('nan')):.4g} |" for s in res.sites)
+        f"{(s.days_to_failure or float('nan')):.4g} | {q.damage_per_day / s.damage_per_day:.4f} | "
+        f"{(q.days_to_failure or float('nan')) / (s.days_to_failure or float('nan')):.4f} |"
+        for s, q in zip(res.sites, res_seq.sites))
     text = f"""# Fatigue benchmark
 
 `benchmarks/bench_fatigue.py`, {machine()} (shared machine: absolute times vary, the ratio
@@ -143,12 +148,14 @@ days from a 10 mm crack to critical.
 | --- | --- | --- |
 | plain-Python loop (rainflow.extract_cycles on the whole history, Miner loop, cycle-by-cycle growth), measured on 1 site x {BASE_DAYS} days ({n_counted} counted cycles, {t_base:.1f} s), scaled to 10 sites x 365 days | {t_base_year:.1f} | 1 |
 | `dipperdyn.fatigue.assess` (count per cycle of duty, Miner sums, integrated growth), 10 sites x 1 year, median of 3 | {t_fast:.2f} | {t_fast / t_base_year:.2e} |
+| `dipperdyn.fatigue.assess`, `counting="sequence"` (rainflow of the whole year in order: one pass of fatpack over the chained residues), 10 sites x 1 year, once | {t_seq:.1f} | {t_seq / t_base_year:.2e} |
 
 Baseline parts on its period: {", ".join(f"{k} {v:.1f} s" for k, v in parts.items())} (the
 growth loop evaluates Newman-Raju once per counted cycle; the counting alone, scaled to the
 year at 10 sites, is {parts["history + counting"] * len(seq) / n_base * len(dh.sites):.0f} s).
 
-Goal: under 30 s for the year at 10 sites: **{'met' if t_fast < 30 else 'not met'}** ({t_fast:.2f} s).
+Goal: under 30 s for the year at 10 sites: per-cycle count **{'met' if t_fast < 30 else 'not met'}**
+({t_fast:.2f} s); whole-sequence count **{'met' if t_seq < 30 else 'not met'}** ({t_seq:.1f} s).
 
 Check on the baseline's period (site V, {BASE_DAYS} days): Miner damage of the plain loop
 {d_base:.5g}, of `assess` counting the same sequence in order {d_fast_sub:.5g}
@@ -156,8 +163,11 @@ Check on the baseline's period (site V, {BASE_DAYS} days): Miner damage of the p
 closes it by repetition). Crack after {BASE_DAYS} days from 10 mm: loop {c_base * 1e3:.6f} mm,
 integrated form {np.interp(BASE_DAYS, sub_res.growth.t_days, sub_res.growth.c) * 1e3:.6f} mm.
 
-| site | Δσ_eq [MPa] | damage per day | days to initiation | days to failure |
-| --- | --- | --- | --- | --- |
+Per-cycle count below; the last two columns are the whole-sequence count over the per-cycle
+count (damage per day, days to failure).
+
+| site | Δσ_eq [MPa] | damage per day | days to initiation | days to failure | damage seq/cycle | failure days seq/cycle |
+| --- | --- | --- | --- | --- | --- | --- |
 {rows}
 """
     print(text)
