@@ -113,3 +113,35 @@ def test_cross_cycle_range_is_counted_in_sequence_only():
     # and the Miner sum (m = 3) of the whole history is the larger: 180^3 + 80^3 > 140^3 + 120^3
     assert np.sum(whole.count * whole.ranges**3) > np.sum(per.count * per.ranges**3)
     assert whole.total == pytest.approx(per.total)  # same number of cycles, paired differently
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_blocks_add_up_to_the_whole_sequence(seed):
+    # counting block after block with the stack carried over is the same pass: the dated
+    # cycles sum to exactly the whole-sequence count (and to the point-by-point count)
+    from dipperdyn.fatigue.counting import count_sequence_blocks
+
+    rng = np.random.default_rng(300 + seed)
+    V = int(rng.integers(2, 6))
+    revs = [np.r_[0.0, rng.normal(size=int(rng.integers(3, 20))).cumsum(), 0.0] * 1e6 for _ in range(V)]
+    seq = rng.integers(0, V, size=int(rng.integers(50, 400)))
+    for residue in ("repeat", "half"):
+        total, blocks = count_sequence_blocks(revs, seq, int(rng.integers(1, 40)), residue)
+        whole = count_sequence(revs, seq, residue)
+        assert _multiset(total) == pytest.approx(_multiset(whole), rel=1e-12)
+        assert sum(b.total for b in blocks) == pytest.approx(whole.total, rel=1e-12)
+
+
+def test_blocks_date_the_cross_cycle_range():
+    # A B | A B in blocks of two digs: in the first block only B's 60 with A's -20 closes (80);
+    # the 180 of A's peak with B's valley stays open on the stack and closes in the second
+    # block, when A's 100 comes again
+    from dipperdyn.fatigue.counting import count_sequence_blocks
+
+    a = np.array([0.0, 100.0, -20.0, 0.0])
+    b = np.array([0.0, 60.0, -80.0, 0.0])
+    total, blocks = count_sequence_blocks([a, b], np.array([0, 1, 0, 1]), 2, "half")
+    first, second = (_by_range(x.ranges[x.count > 0], x.count[x.count > 0]) for x in blocks)
+    assert first == {80.0: 1.0}
+    assert second.get(180.0, 0.0) >= 1.0
+    assert total.total == pytest.approx(sum(x.total for x in blocks))

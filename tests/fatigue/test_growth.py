@@ -82,3 +82,51 @@ def test_closure_rule_and_r():
                        [-50e6, 40e6, -60e6], [0, 0, 0], [0, 0, 0], [1, 1, 1])
     assert gc.d_membrane == pytest.approx([100e6, 60e6])
     assert gc.R == pytest.approx([0.0, 0.4])
+
+
+def _gc(s, n):
+    s = np.atleast_1d(np.asarray(s, float))
+    return GrowthCycles(s, np.zeros_like(s), np.zeros_like(s), np.atleast_1d(np.asarray(n, float)))
+
+
+def test_ordered_identical_days_equal_paris_closed_form():
+    # the same day repeated: growth day after day in order, then the integrated rest, equals
+    # the closed form; the day-by-day step (rate at the day's start) errs by at most the growth
+    # in one day over c (block_error), here about 1e-3
+    from dipperdyn.fatigue.growth import days_to_size_ordered
+
+    s, n_day, c0, c1 = 80e6, 2800.0, 0.005, 0.05
+    k = C * (s / 1e6 * np.sqrt(np.pi)) ** M
+    N = (c0 ** (1 - M / 2) - c1 ** (1 - M / 2)) / ((M / 2 - 1) * k)
+    for n_blocks in (10, 3000):  # the crack gets critical after the sequence / within it
+        g = days_to_size_ordered(c0, c1, [_gc(s, n_day)] * n_blocks, np.ones(n_blocks), _gc(s, n_day),
+                                 centre_crack, C, M)
+        assert g.days == pytest.approx(N / n_day, rel=max(g.block_error, 1e-10))
+        assert np.all(np.diff(g.c) >= 0) and np.all(np.diff(g.t_days) >= 0) and g.c[-1] == pytest.approx(c1)
+
+
+def test_cycles_are_consumed_in_order():
+    # days of 400 cycles of 100 MPa ("big") and days of 4000 of 30 MPa ("small"), the same
+    # number of each, in three orders. Alternating (big, small, big, ...) or (small, big, ...)
+    # the ordered growth equals the order-blind integrated form of the average day, to the
+    # day-step error (block_error, about 1 %; measured 0.2 %). All big days first, the crack
+    # gets critical within them: the life is half that of the small days first. A threshold
+    # that stops the small cycles below c = 6 mm makes the small-first order longer still and
+    # leaves the big-first order (which never meets a small day) unchanged.
+    from dipperdyn.fatigue.growth import days_to_size_ordered
+
+    big, small = _gc(100e6, 400.0), _gc(30e6, 4000.0)
+    avg = GrowthCycles(np.array([100e6, 30e6]), np.zeros(2), np.zeros(2), np.array([200.0, 2000.0]))
+    c0, c1, n = 0.004, 0.06, 1000
+    ones = np.ones(2 * n)
+    whole = days_to_size(c0, c1, avg, centre_crack, C, M)
+    for order in ([big, small] * n, [small, big] * n):
+        g = days_to_size_ordered(c0, c1, order, ones, avg, centre_crack, C, M)
+        assert g.days == pytest.approx(whole.days, rel=g.block_error)
+    front = days_to_size_ordered(c0, c1, [big] * n + [small] * n, ones, avg, centre_crack, C, M)
+    back = days_to_size_ordered(c0, c1, [small] * n + [big] * n, ones, avg, centre_crack, C, M)
+    assert front.days < 0.6 * back.days
+    th = 30 * np.sqrt(np.pi * 0.006)
+    front_th = days_to_size_ordered(c0, c1, [big] * n + [small] * n, ones, avg, centre_crack, C, M, dk_th=th)
+    back_th = days_to_size_ordered(c0, c1, [small] * n + [big] * n, ones, avg, centre_crack, C, M, dk_th=th)
+    assert front_th.days == pytest.approx(front.days, rel=1e-12) and back_th.days > 1.05 * back.days

@@ -4,7 +4,8 @@
 sequence + :class:`FatigueOptions` -> :class:`FatigueResult` (frozen). Per site it
 
 1. takes the reversals of every variant's surface stress (membrane + bending) and counts the
-   whole sequence (:func:`~dipperdyn.fatigue.counting.count_sequence`);
+   whole sequence in order, dated by day (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`)
+   with ``counting="sequence"``, or each cycle of duty on its own (``"cycle"``, the default);
 2. sums Miner damage per day on the site's S-N curve (thickness-corrected, IIW mean-stress
    factor), the damage-equivalent range at the counted cycles per day, days to initiation
    = allowed damage sum / damage per day, and the damage shares of each material and phase
@@ -22,10 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .counting import Cycles, count_cycles, count_sequence, reversal_indices
+from .counting import Cycles, count_cycles, count_sequence_blocks, reversal_indices
 from .duty import PHASES
-from .growth import (GrowthResult, critical_size_peak, days_to_size, growth_cycles,
-                     newman_raju_unit_sif)
+from .growth import (GrowthResult, critical_size_peak, days_to_size, days_to_size_ordered,
+                     growth_cycles, newman_raju_unit_sif)
 from .sn import IIW_MINER_SUM, FatigueInputError, equivalent_range, mean_stress_factor, sn_curve
 
 __all__ = ["FatigueOptions", "SiteFatigue", "FatigueResult", "assess", "default_crack"]
@@ -210,6 +211,13 @@ def _shares(keys_a, keys_b, d, names) -> dict:
     return out
 
 
+def _growth_of(cyc: Cycles, vals, mem, ben):
+    """:class:`~dipperdyn.fatigue.growth.GrowthCycles` of counted cycles (counts as given)."""
+    hi = np.where(vals[cyc.end] >= vals[cyc.start], cyc.end, cyc.start)
+    lo = np.where(hi == cyc.end, cyc.start, cyc.end)
+    return growth_cycles(vals[hi], vals[lo], mem[hi], mem[lo], ben[hi], ben[lo], cyc.count)
+
+
 def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), source: str = "",
            progress: bool = False) -> FatigueResult:
     """Damage, initiation and growth life of every site (module doc).
@@ -237,8 +245,11 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
     out = []
     for site in it:
         revs, vals, mem, ben, var, ph = _points(site, histories.phase)
+        blocks = None
         if options.counting == "sequence":
-            cyc = count_sequence(revs, seq, options.residue)
+            day = max(1, int(round(options.cycles_per_day)))  # blocks of one day of duty
+            cyc, blocks = count_sequence_blocks(revs, seq, day, options.residue)
+            block_days = np.minimum(day, len(seq) - day * np.arange(len(blocks))) / options.cycles_per_day
         else:
             cyc = count_cycles(revs, np.bincount(seq, minlength=len(revs)), options.residue)
         cyc = Cycles(cyc.start, cyc.end, cyc.count / days, cyc.values)
@@ -279,8 +290,13 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
             if a_crit <= c0:
                 note.append("critical size at or below the detectable size")
             else:
-                g = days_to_size(c0, a_crit, gc, k_unit, options.paris_C, options.paris_m,
-                                 options.walker_gamma, options.dk_threshold)
+                if blocks is None:
+                    g = days_to_size(c0, a_crit, gc, k_unit, options.paris_C, options.paris_m,
+                                     options.walker_gamma, options.dk_threshold)
+                else:  # the cycles in the order they close over the sequence (docs/fatigue.md)
+                    g = days_to_size_ordered(c0, a_crit, [_growth_of(b, vals, mem, ben) for b in blocks],
+                                             block_days, gc, k_unit, options.paris_C, options.paris_m,
+                                             options.walker_gamma, options.dk_threshold)
                 if np.isfinite(g.days) and g.days > 0:
                     growth = g
                 else:

@@ -40,7 +40,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_cycles", "count_direct", "rainflow_matrix"]
+__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "count_cycles", "count_direct", "rainflow_matrix"]
 
 
 @dataclass(frozen=True)
@@ -139,19 +139,21 @@ def _to_cycles(parts: list[np.ndarray], values: np.ndarray) -> Cycles:
     return Cycles(uk // P, uk % P, cnt, values)
 
 
-def peak_valley(y) -> np.ndarray:
-    """The reversals of ``y`` [Pa] as values: consecutive equal values merged, then every
-    point kept where the slope changes sign, and both ends. Vectorized; equal to the values of
-    ``rainflow.reversals`` (tested), used where the per-cycle residues are chained."""
+def peak_valley(y, return_index: bool = False):
+    """The reversals of ``y`` [Pa] as values: consecutive equal values merged (the first
+    kept), then every point kept where the slope changes sign, and both ends. Vectorized;
+    equal to the values of ``rainflow.reversals`` (tested), used where the per-cycle residues
+    are chained. ``return_index``: also the indices into ``y`` of the points kept."""
     y = np.asarray(y, float)
-    if len(y) < 3:
-        return y[np.r_[True, np.diff(y) != 0]] if len(y) else y
-    y = y[np.r_[True, y[1:] != y[:-1]]]
-    if len(y) < 3:
-        return y
-    d = np.diff(y)
-    turn = d[:-1] * d[1:] < 0
-    return y[np.r_[True, turn, True]]
+    idx = np.arange(len(y))
+    if len(y) >= 2:
+        keep = np.r_[True, y[1:] != y[:-1]]
+        y, idx = y[keep], idx[keep]
+    if len(y) >= 3:
+        d = np.diff(y)
+        keep = np.r_[True, d[:-1] * d[1:] < 0, True]
+        y, idx = y[keep], idx[keep]
+    return (y, idx) if return_index else y
 
 
 def chain_residues(residues: list, sequence) -> np.ndarray:
@@ -203,6 +205,49 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
     parts.append(np.c_[cyc, np.ones(len(cyc))])
     parts.append(_residue_cycles(res, residue))
     return _to_cycles(parts, values)
+
+
+def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = "repeat"):
+    """:func:`count_sequence` with every cycle dated: the cycles that close in each block of
+    ``block`` consecutive cycles of duty (a day of duty), in sequence order.
+
+    The chained residues are peak-valley filtered once over the whole sequence, split where
+    the blocks meet and counted block after block, the stack left by one block carried into
+    the next (the library's loop continued: the same cycles as one pass). A dig's own closed
+    cycles belong to its block; the residue of the whole sequence, closed by repetition or as
+    half cycles, to the last block (it closes when the duty starts over).
+
+    Returns:
+        (total :class:`Cycles`, list of per-block :class:`Cycles` on the same alphabet).
+    """
+    _check(residue)
+    revs = [_reversals(np.asarray(r, float)) for r in reversals]
+    V = len(revs)
+    seq = np.asarray(sequence, dtype=np.int64)
+    if V == 0 or seq.ndim != 1 or len(seq) == 0 or seq.min() < 0 or seq.max() >= V:
+        raise FatigueInputError(f"the cycle sequence must index the {V} variants")
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
+    values = np.unique(np.concatenate(revs))
+    first = [_first_pass(r) for r in revs]
+    res_v = [r for _, r in first]
+    n_blocks = -(-len(seq) // int(block))
+    owner = np.repeat(np.arange(len(seq)), np.array([len(r) for r in res_v])[seq]) // int(block)
+    chained, kept = peak_valley(chain_residues(res_v, seq), return_index=True)
+    owner = owner[kept]
+    cut = np.searchsorted(owner, np.arange(1, n_blocks), side="left")
+    stack = np.zeros(0)
+    out = []
+    for b, chunk in enumerate(np.split(chained, cut)):
+        counts = np.bincount(seq[b * block:(b + 1) * block], minlength=V).astype(float)
+        parts = [np.c_[c, np.full(len(c), counts[v])] for v, (c, _) in enumerate(first) if counts[v] and len(c)]
+        cyc, stack = _first_pass(np.concatenate([stack, chunk]))
+        parts.append(np.c_[cyc, np.ones(len(cyc))])
+        if b == n_blocks - 1:
+            parts.append(_residue_cycles(stack, residue))
+        out.append(_to_cycles(parts, values))
+    total = _to_cycles([np.c_[values[c.start], values[c.end], c.count] for c in out], values)
+    return total, out
 
 
 def count_cycles(reversals: list, counts, residue: str = "repeat") -> Cycles:

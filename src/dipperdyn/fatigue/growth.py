@@ -30,7 +30,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["GrowthCycles", "newman_raju_unit_sif", "growth_rate", "days_to_size",
+__all__ = ["GrowthCycles", "newman_raju_unit_sif", "growth_rate", "days_to_size", "days_to_size_ordered",
            "grow_cycle_by_cycle", "critical_size_peak", "GrowthResult", "growth_cycles"]
 
 
@@ -145,6 +145,50 @@ def days_to_size(c0: float, c1: float, cyc: GrowthCycles, k_unit, C: float, m: f
     _, T2, _ = integrate(max(panels // 2, 1))
     err = abs(T[-1] - T2[-1]) if np.isfinite(T[-1]) else float("inf")
     return GrowthResult(float(T[-1]), float(err), blk, float(c0), float(c1), e, T)
+
+
+def days_to_size_ordered(c0: float, c1: float, blocks, block_days, average: GrowthCycles, k_unit,
+                         C: float, m: float, gamma: float = 0.5, dk_th: float | None = None,
+                         panels: int = 128) -> GrowthResult:
+    """Days from ``c0`` to ``c1`` [m] with the counted cycles taken in sequence order.
+
+    ``blocks``: per block of the sequence (a day of duty), its :class:`GrowthCycles` with
+    ``count`` = the cycles that close in that block; ``block_days``: each block's length
+    [days]. The crack grows block after block in the order of the sequence, at the size
+    reached (within a block by the block's rate at its start: relative error below
+    ``block_error``, as :func:`days_to_size`). If the sequence ends first, the duty repeats:
+    the rest is the integrated form on ``average`` (count per day), whose order no longer
+    matters beyond ``block_error`` (module doc).
+    """
+    _check_paris(C, m, gamma, dk_th)
+    if not (np.isfinite(c0) and np.isfinite(c1) and 0 < c0 <= c1):
+        raise FatigueInputError(f"crack sizes must satisfy 0 < c0 <= c1 [m], got {c0!r}, {c1!r}")
+    lengths = np.asarray(block_days, float)
+    if len(lengths) != len(blocks) or not np.all(np.isfinite(lengths) & (lengths > 0)):
+        raise FatigueInputError("one positive length [days] per block")
+    c, t = float(c0), 0.0
+    cs, ts, blk = [c], [0.0], 0.0
+    for gc, dt in zip(blocks, lengths):
+        if c >= c1:
+            break
+        g = float(growth_rate(c, gc, k_unit, C, m, gamma, dk_th)[0]) if len(gc.count) else 0.0
+        blk = max(blk, g / c)
+        if c + g >= c1:
+            t += dt * (c1 - c) / g
+            c = c1
+        else:
+            c += g
+            t += dt
+        cs.append(c)
+        ts.append(t)
+    err = 0.0
+    if c < c1:
+        rest = days_to_size(c, c1, average, k_unit, C, m, gamma, dk_th, panels)
+        err, blk = rest.error, max(blk, rest.block_error)
+        cs.extend(rest.c[1:])
+        ts.extend(t + rest.t_days[1:])
+        t += rest.days
+    return GrowthResult(float(t), float(err), float(blk), float(c0), float(c1), np.asarray(cs), np.asarray(ts))
 
 
 def grow_cycle_by_cycle(c0: float, c1: float, ranges_m, ranges_b, R, k_unit, C: float,
