@@ -145,3 +145,20 @@ def test_blocks_date_the_cross_cycle_range():
     assert first == {80.0: 1.0}
     assert second.get(180.0, 0.0) >= 1.0
     assert total.total == pytest.approx(sum(x.total for x in blocks))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_chained_pass_equals_fatpack(seed):
+    # pyLife's compiled four-point loop against fatpack's on a long seeded reversal sequence
+    # (repeated values included, as chained residues have): the same cycles, the same residue
+    import fatpack
+    from collections import Counter
+
+    from dipperdyn.fatigue.counting import chained_pass, peak_valley
+
+    rng = np.random.default_rng(700 + seed)
+    rev = peak_valley(np.round(rng.normal(size=20000).cumsum() * 3, 0) * 1e6)
+    a, ra = chained_pass(rev)
+    b, rb = fatpack.find_rainflow_cycles(rev)
+    assert Counter(map(tuple, a.tolist())) == Counter(map(tuple, np.asarray(b).tolist()))
+    assert np.array_equal(ra, rb)

@@ -43,8 +43,8 @@ def register(sub) -> None:
     p.add_argument("--threshold", type=float, default=None, help="ΔK_th [MPa*sqrt(m)] (default none)")
     p.add_argument("--walker-gamma", type=float, default=0.5, help="Walker exponent (default 0.5; 1 = no R effect)")
     p.add_argument("--counting", choices=["cycle", "sequence"], default=None,
-                   help="rainflow over the whole sequence in order (ASTM E1049, cross-cycle ranges) or "
-                        "each duty cycle on its own (default: see docs/fatigue.md)")
+                   help="sequence (default): rainflow over the whole sequence in order (ASTM E1049, "
+                        "cross-cycle ranges); cycle: each duty cycle on its own (faster, unconservative)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="run the sites on the Dask sweep runner with N workers (0: in this process); "
                         "default: the runner only for large duties (docs/fatigue.md)")

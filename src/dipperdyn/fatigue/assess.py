@@ -4,8 +4,8 @@
 sequence + :class:`FatigueOptions` -> :class:`FatigueResult` (frozen). Per site it
 
 1. takes the reversals of every variant's surface stress (membrane + bending) and counts the
-   whole sequence in order, dated by day (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`)
-   with ``counting="sequence"``, or each cycle of duty on its own (``"cycle"``, the default);
+   whole sequence in order, dated by day (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`,
+   ``counting="sequence"``, the default), or each cycle of duty on its own (``"cycle"``);
 2. sums Miner damage per day on the site's S-N curve (thickness-corrected, IIW mean-stress
    factor), the damage-equivalent range at the counted cycles per day, days to initiation
    = allowed damage sum / damage per day, and the damage shares of each material and phase
@@ -41,11 +41,11 @@ class FatigueOptions:
         miner_sum: allowed damage sum (IIW 2016 4.3.1: 0.5 for steel).
         loading: S-N slope below the knee, ``"variable"`` (IIW: 5) or ``"constant"`` (22).
         residual: IIW 3.5.2 residual-stress level for the mean-stress factor (``"high"``: none).
-        counting: ``"cycle"`` (each cycle of duty counted on its own, residue closed: 0.1 s
-            per site and year, the default; misses the cross-cycle ranges) or ``"sequence"``
-            (ASTM E1049-85 rainflow of the whole sequence in its order, exact: about 18 s per
-            site and year, over the 30 s goal for 10 sites, so not the default;
-            :mod:`~dipperdyn.fatigue.counting`, docs/fatigue.md).
+        counting: ``"sequence"`` (the default: ASTM E1049-85 rainflow of the whole sequence
+            in its order, exact, with the cross-cycle ranges; about 1.5 s per site and year)
+            or ``"cycle"`` (each cycle of duty counted on its own, residue closed: 0.1 s per
+            site and year; misses the cross-cycle ranges, unconservative);
+            :mod:`~dipperdyn.fatigue.counting`, docs/fatigue.md.
         residue: ``"repeat"`` (close the residue by repetition) or ``"half"``.
         detectable_c: [m] half-length of the crack found at inspection (EJ: 10 mm, a 20 mm
             long indication, the size magnetic-particle inspection of a dirty weld finds).
@@ -64,7 +64,7 @@ class FatigueOptions:
     miner_sum: float = IIW_MINER_SUM
     loading: str = "variable"
     residual: str = "high"
-    counting: str = "cycle"
+    counting: str = "sequence"
     residue: str = "repeat"
     detectable_c: float = 0.010
     a_critical: float | None = None

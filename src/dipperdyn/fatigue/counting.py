@@ -17,7 +17,8 @@ and only the short residues (3-6 points per cycle of duty) are chained through t
 and counted in order (:func:`count_sequence`: the rainflow count of the whole
 history in its strict order, as ASTM E1049-85 defines it, which pairs the largest peak of one
 dig with the deepest valley of another: the cross-cycle ranges). Cost: one pass of the library
-over the chained residues, about 6 µs a point (pure Python), 15-25 s for a year at one site.
+over the chained residues (pyLife's compiled four-point loop, tested equal to fatpack's),
+a few seconds for a year at one site.
 :func:`count_cycles` is the fast alternative: every cycle of duty is counted on its own, its
 residue closed by repetition (each dig taken as a complete load cycle from the empty dipper
 back to it); the year's counts are then the variants' counts times how often each is drawn,
@@ -40,7 +41,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "count_cycles", "count_direct", "rainflow_matrix"]
+__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "chained_pass", "count_cycles", "count_direct", "rainflow_matrix"]
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,25 @@ def _first_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(cyc, float).reshape(-1, 2), np.asarray(res, float)
 
 
+def chained_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One four-point pass over a long reversal sequence [Pa]: (closed cycles (k, 2) as
+    [from, to] values, residue). pyLife's compiled four-point loop
+    (``pylife.stress.rainflow.FourPointDetector``, Bosch Research), about 0.3 µs a point
+    against fatpack's 6 µs, and tested equal to ``fatpack.find_rainflow_cycles`` (cycles and
+    residue). ``rev`` must be reversals (:func:`peak_valley`); its last point is flushed, and
+    the detector's copy of that cached point is merged back into one (:func:`peak_valley`)."""
+    rev = np.asarray(rev, float)
+    if len(rev) < 4:
+        return np.zeros((0, 2)), rev
+    import pylife.stress.rainflow as RF
+
+    det = RF.FourPointDetector(recorder=RF.FullRecorder())
+    det.process(rev, flush=True)
+    rec = det.recorder
+    cyc = np.c_[np.asarray(rec.values_from, float), np.asarray(rec.values_to, float)].reshape(-1, 2)
+    return cyc, peak_valley(np.asarray(det.residuals, float))
+
+
 def _residue_cycles(res: np.ndarray, residue: str) -> np.ndarray:
     """(k, 3) [start, end, count] of the final residue."""
     if len(res) < 2:
@@ -177,9 +197,10 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
 
     Each variant's closed cycles are counted once (times its occurrences); the residues of
     the N cycles, chained in sequence order and peak-valley filtered at the junctions, are
-    then counted in one pass of ``fatpack.find_rainflow_cycles`` (the decomposition in the
-    module doc; exact, tested equal to :func:`count_direct` on the concatenated history).
-    Cost: about 6 µs per chained residue point (3-6 points per cycle of duty).
+    then counted in one pass of pyLife's four-point loop (:func:`chained_pass`; the
+    decomposition in the module doc; exact, tested equal to :func:`count_direct`, fatpack
+    point by point, on the concatenated history). Cost: about 0.3 µs per chained residue
+    point (3-6 points per cycle of duty): under a second for a year at one site.
 
     Args:
         reversals: per variant, the stress values [Pa] of one cycle of duty (any 1-D history;
@@ -201,7 +222,7 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
     n_v = np.bincount(seq, minlength=V).astype(float)
     parts = [np.c_[c, np.full(len(c), n_v[v])] for v, (c, _) in enumerate(first) if n_v[v]]
     chained = peak_valley(chain_residues([r for _, r in first], seq))
-    cyc, res = _first_pass(chained)
+    cyc, res = chained_pass(chained)
     parts.append(np.c_[cyc, np.ones(len(cyc))])
     parts.append(_residue_cycles(res, residue))
     return _to_cycles(parts, values)
@@ -236,12 +257,15 @@ def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = 
     chained, kept = peak_valley(chain_residues(res_v, seq), return_index=True)
     owner = owner[kept]
     cut = np.searchsorted(owner, np.arange(1, n_blocks), side="left")
+    own = np.concatenate([c for c, _ in first] or [np.zeros((0, 2))]).reshape(-1, 2)
+    own_v = np.concatenate([np.full(len(c), v) for v, (c, _) in enumerate(first)] or [np.zeros(0, int)])
     stack = np.zeros(0)
     out = []
     for b, chunk in enumerate(np.split(chained, cut)):
         counts = np.bincount(seq[b * block:(b + 1) * block], minlength=V).astype(float)
-        parts = [np.c_[c, np.full(len(c), counts[v])] for v, (c, _) in enumerate(first) if counts[v] and len(c)]
-        cyc, stack = _first_pass(np.concatenate([stack, chunk]))
+        w = counts[own_v]
+        parts = [np.c_[own[w > 0], w[w > 0]]]
+        cyc, stack = chained_pass(np.concatenate([stack, chunk]))
         parts.append(np.c_[cyc, np.ones(len(cyc))])
         if b == n_blocks - 1:
             parts.append(_residue_cycles(stack, residue))

@@ -155,10 +155,11 @@ def days_to_size_ordered(c0: float, c1: float, blocks, block_days, average: Grow
     ``blocks``: per block of the sequence (a day of duty), its :class:`GrowthCycles` with
     ``count`` = the cycles that close in that block; ``block_days``: each block's length
     [days]. The crack grows block after block in the order of the sequence, at the size
-    reached (within a block by the block's rate at its start: relative error below
-    ``block_error``, as :func:`days_to_size`). If the sequence ends first, the duty repeats:
-    the rest is the integrated form on ``average`` (count per day), whose order no longer
-    matters beyond ``block_error`` (module doc).
+    reached; within a block its cycles are spread evenly (dc/dτ = the block's growth at c, one
+    classical Runge-Kutta step per block: error of order ``block_error``^5), and the block in
+    which c1 is reached is integrated exactly (:func:`days_to_size` on that block). If the
+    sequence ends first, the duty repeats: the rest is the integrated form on ``average``
+    (count per day), whose order no longer matters beyond ``block_error`` (module doc).
     """
     _check_paris(C, m, gamma, dk_th)
     if not (np.isfinite(c0) and np.isfinite(c1) and 0 < c0 <= c1):
@@ -166,19 +167,66 @@ def days_to_size_ordered(c0: float, c1: float, blocks, block_days, average: Grow
     lengths = np.asarray(block_days, float)
     if len(lengths) != len(blocks) or not np.all(np.isfinite(lengths) & (lengths > 0)):
         raise FatigueInputError("one positive length [days] per block")
+    # Newman-Raju on a geometric grid of c (1025 points: a step of at most 0.25 % in c for
+    # c1/c0 <= 13), interpolated linearly in log K over log c where K > 0 (K grows about as
+    # sqrt(c): nearly linear there, measured error ~1e-10 of the days), else in K; one
+    # evaluation instead of four per block
+    grid = np.geomspace(c0, c1, 1025) if c1 > c0 else np.array([c0, c0 * (1 + 1e-12)])
+    kg, lg = k_unit(grid), np.log(grid)
+    pos = np.all(kg > 0, axis=1)
+    tab = [np.log(row) if p else row for row, p in zip(kg, pos)]
+
+    def k_fast(c):
+        lc = np.log(np.atleast_1d(np.asarray(c, float)))
+        return np.stack([np.exp(np.interp(lc, lg, row)) if p else np.interp(lc, lg, row)
+                         for row, p in zip(tab, pos)])
+
+    def rate_of(gc: GrowthCycles):
+        f = (1.0 - gc.R) ** (gamma - 1.0)
+
+        def g(c: float) -> float:
+            kk = k_fast(c)[:, 0]
+            dk = np.maximum(np.maximum(kk[0] * gc.d_membrane + kk[1] * gc.d_bending,
+                                       kk[2] * gc.d_membrane + kk[3] * gc.d_bending) / 1e6, 0.0)
+            r = C * (dk * f) ** m
+            if dk_th is not None:
+                r = np.where(dk >= dk_th, r, 0.0)
+            return float(r @ gc.count)
+
+        return g
+
     c, t = float(c0), 0.0
     cs, ts, blk = [c], [0.0], 0.0
     for gc, dt in zip(blocks, lengths):
         if c >= c1:
             break
-        g = float(growth_rate(c, gc, k_unit, C, m, gamma, dk_th)[0]) if len(gc.count) else 0.0
-        blk = max(blk, g / c)
-        if c + g >= c1:
-            t += dt * (c1 - c) / g
-            c = c1
-        else:
-            c += g
+        if not len(gc.count):
             t += dt
+            cs.append(c)
+            ts.append(t)
+            continue
+        g = rate_of(gc)
+        k1 = g(c)
+        blk = max(blk, k1 / c)
+        if k1 <= 0:
+            t += dt
+            cs.append(c)
+            ts.append(t)
+            continue
+        k2 = g(c + 0.5 * k1)
+        k3 = g(c + 0.5 * k2)
+        k4 = g(c + k3)
+        step = (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
+        if c + max(k1, step) >= c1:  # critical within this block: its exact integral
+            last = days_to_size(c, c1, gc, k_fast, C, m, gamma, dk_th, panels=16)
+            if np.isfinite(last.days) and last.days <= 1.0:
+                t += dt * last.days
+                c = c1
+                cs.append(c)
+                ts.append(t)
+                break
+        c += step
+        t += dt
         cs.append(c)
         ts.append(t)
     err = 0.0
