@@ -9,8 +9,9 @@ stress history of each of 10 sites is a seeded linear combination of the cycle's
 ranges: the same structure as the unit-case maps of the stress stage (linear in the loads),
 without the finite-element model, so the benchmark times the fatigue stages alone.
 
-Fast path: :func:`dipperdyn.fatigue.assess` (counting per cycle of duty, Miner sums, integrated
-growth from 10 mm to critical). Baseline: the whole history of a period concatenated, counted
+Fast path: :func:`dipperdyn.fatigue.assess` with its defaults (rainflow of the whole
+sequence in order, dated by day; Miner sums; growth from 10 mm to critical day by day in
+sequence order), and beside it the per-cycle count (``counting="cycle"``). Baseline: the whole history of a period concatenated, counted
 point by point by ``rainflow.extract_cycles`` (pure Python), a Python loop summing Miner
 damage, and a Python loop growing the crack cycle by cycle over the counted cycles; it is run
 for one site over ``BASE_DAYS`` days and scaled linearly (its cost is linear in the cycles)
@@ -109,20 +110,21 @@ def main() -> None:
     t0 = time.perf_counter()
     duty, dh, seq = build()
     t_build = time.perf_counter() - t0
-    opts = FatigueOptions(cycles_per_day=duty.cycles_per_day)
+    opts = FatigueOptions(cycles_per_day=duty.cycles_per_day)  # the defaults: whole sequence
+    assess(DutyHistories(dh.variants, dh.phase, dh.sites[:1]), seq[:3000], opts)  # imports, warm-up
     times = []
     for _ in range(3):
         t = time.perf_counter()
-        res = assess(dh, seq, opts)
+        res_seq = assess(dh, seq, opts)
         times.append(time.perf_counter() - t)
-    t_fast = float(np.median(times))
+    t_seq = float(np.median(times))
     t = time.perf_counter()
-    res_seq = assess(dh, seq, FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="sequence"))
-    t_seq = time.perf_counter() - t
+    res = assess(dh, seq, FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="cycle"))
+    t_fast = time.perf_counter() - t
     n_base = int(BASE_DAYS * duty.cycles_per_day)
     sub = seq[:n_base]
     s0 = dh.sites[4]  # site V
-    a_crit = res.sites[4].a_critical
+    a_crit = res_seq.sites[4].a_critical
     t = time.perf_counter()
     d_base, c_base, n_counted, parts = baseline(s0, dh, sub, opts, a_crit)
     t_base = time.perf_counter() - t
@@ -131,8 +133,8 @@ def main() -> None:
                      FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="sequence")).sites[0]
     d_fast_sub = sub_res.damage_per_day * BASE_DAYS
     rows = "\n".join(
-        f"| {s.name} | {s.equivalent_range / 1e6:.1f} | {s.damage_per_day:.3g} | {s.days_to_initiation:.4g} | "
-        f"{(s.days_to_failure or float('nan')):.4g} | {q.damage_per_day / s.damage_per_day:.4f} | "
+        f"| {q.name} | {q.equivalent_range / 1e6:.1f} | {q.damage_per_day:.3g} | {q.days_to_initiation:.4g} | "
+        f"{(q.days_to_failure or float('nan')):.4g} | {q.damage_per_day / s.damage_per_day:.4f} | "
         f"{(q.days_to_failure or float('nan')) / (s.days_to_failure or float('nan')):.4f} |"
         for s, q in zip(res.sites, res_seq.sites))
     text = f"""# Fatigue benchmark
@@ -147,24 +149,25 @@ days from a 10 mm crack to critical.
 | path | time [s] | ratio to baseline |
 | --- | --- | --- |
 | plain-Python loop (rainflow.extract_cycles on the whole history, Miner loop, cycle-by-cycle growth), measured on 1 site x {BASE_DAYS} days ({n_counted} counted cycles, {t_base:.1f} s), scaled to 10 sites x 365 days | {t_base_year:.1f} | 1 |
-| `dipperdyn.fatigue.assess` (count per cycle of duty, Miner sums, integrated growth), 10 sites x 1 year, median of 3 | {t_fast:.2f} | {t_fast / t_base_year:.2e} |
-| `dipperdyn.fatigue.assess`, `counting="sequence"` (rainflow of the whole year in order: one pass of fatpack over the chained residues), 10 sites x 1 year, once | {t_seq:.1f} | {t_seq / t_base_year:.2e} |
+| `dipperdyn.fatigue.assess`, defaults (rainflow of the whole year in order: pyLife's four-point loop over the chained residues, dated by day; Miner sums; growth day by day in order), 10 sites x 1 year, median of 3 | {t_seq:.2f} | {t_seq / t_base_year:.2e} |
+| `dipperdyn.fatigue.assess`, `counting="cycle"` (each cycle of duty counted on its own, integrated growth), 10 sites x 1 year, once | {t_fast:.2f} | {t_fast / t_base_year:.2e} |
 
 Baseline parts on its period: {", ".join(f"{k} {v:.1f} s" for k, v in parts.items())} (the
 growth loop evaluates Newman-Raju once per counted cycle; the counting alone, scaled to the
 year at 10 sites, is {parts["history + counting"] * len(seq) / n_base * len(dh.sites):.0f} s).
 
-Goal: under 30 s for the year at 10 sites: per-cycle count **{'met' if t_fast < 30 else 'not met'}**
-({t_fast:.2f} s); whole-sequence count **{'met' if t_seq < 30 else 'not met'}** ({t_seq:.1f} s).
+Goal: under 30 s for the year at 10 sites: whole-sequence count (the default)
+**{'met' if t_seq < 30 else 'not met'}** ({t_seq:.2f} s); per-cycle count
+**{'met' if t_fast < 30 else 'not met'}** ({t_fast:.2f} s).
 
 Check on the baseline's period (site V, {BASE_DAYS} days): Miner damage of the plain loop
 {d_base:.5g}, of `assess` counting the same sequence in order {d_fast_sub:.5g}
 (ratio {d_fast_sub / d_base:.6f}; the loop counts the final residue as half cycles, `assess`
 closes it by repetition). Crack after {BASE_DAYS} days from 10 mm: loop {c_base * 1e3:.6f} mm,
-integrated form {np.interp(BASE_DAYS, sub_res.growth.t_days, sub_res.growth.c) * 1e3:.6f} mm.
+`assess` (growth in sequence order) {np.interp(BASE_DAYS, sub_res.growth.t_days, sub_res.growth.c) * 1e3:.6f} mm.
 
-Per-cycle count below; the last two columns are the whole-sequence count over the per-cycle
-count (damage per day, days to failure).
+Whole-sequence count (the default) below; the last two columns are the whole-sequence count
+over the per-cycle count (damage per day, days to failure).
 
 | site | Δσ_eq [MPa] | damage per day | days to initiation | days to failure | damage seq/cycle | failure days seq/cycle |
 | --- | --- | --- | --- | --- | --- | --- |

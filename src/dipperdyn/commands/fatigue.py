@@ -72,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from ..extras import require_extra
 
     require_extra("fatigue")  # one line if an extra is missing, before any work
+    require_extra("fatigue", ("pylife",))  # the whole-sequence count's compiled four-point loop
     require_extra("stress", ("sfepy", "gmsh", "meshio"))
     # every check before the dynamics and the finite-element model
     if args.cycles_per_day is not None:

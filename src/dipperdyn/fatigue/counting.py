@@ -1,13 +1,15 @@
 """Rainflow counting of a duty: a long sequence of cycles drawn from a few dig variants.
 
 Libraries (compared in docs/fatigue.md): ``rainflow`` (ASTM E1049-85 three-point method,
-exact peak-valley filter :func:`rainflow.reversals`) and ``fatpack`` (four-point method of
-Amzallag et al. 1994 / ISO 12110-2 with a residue, :func:`fatpack.find_rainflow_cycles`).
-Nothing here counts by hand: the reversals come from ``rainflow.reversals``, every cycle from
-``fatpack.find_rainflow_cycles``.
+exact peak-valley filter :func:`rainflow.reversals`), ``fatpack`` (four-point method of
+Amzallag et al. 1994 / ISO 12110-2 with a residue, :func:`fatpack.find_rainflow_cycles`) and
+pyLife (the same four-point method, compiled: ``pylife.stress.rainflow.FourPointDetector``).
+Nothing here counts by hand: the reversals come from ``rainflow.reversals`` (or the
+vectorized :func:`peak_valley`, tested equal), every cycle from fatpack or pyLife (tested
+equal to each other).
 
 A year of duty is about 10^6 digs of 20-40 reversals each; counting the whole history point by
-point takes minutes per site. The four-point method has the property
+point takes minutes per site in pure Python. The four-point method has the property
 
     cycles(A + B) = closed(A) + closed(B) + cycles(residue(A) + residue(B))
 
@@ -117,7 +119,7 @@ def chained_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (``pylife.stress.rainflow.FourPointDetector``, Bosch Research), about 0.3 µs a point
     against fatpack's 6 µs, and tested equal to ``fatpack.find_rainflow_cycles`` (cycles and
     residue). ``rev`` must be reversals (:func:`peak_valley`); its last point is flushed, and
-    the detector's copy of that cached point is merged back into one (:func:`peak_valley`)."""
+    the detector's copy of that cached point is merged back into one."""
     rev = np.asarray(rev, float)
     if len(rev) < 4:
         return np.zeros((0, 2)), rev
@@ -127,7 +129,8 @@ def chained_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     det.process(rev, flush=True)
     rec = det.recorder
     cyc = np.c_[np.asarray(rec.values_from, float), np.asarray(rec.values_to, float)].reshape(-1, 2)
-    return cyc, peak_valley(np.asarray(det.residuals, float))
+    res = np.asarray(det.residuals, float)
+    return cyc, res[np.r_[True, res[1:] != res[:-1]]] if len(res) else res
 
 
 def _residue_cycles(res: np.ndarray, residue: str) -> np.ndarray:
@@ -259,19 +262,34 @@ def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = 
     cut = np.searchsorted(owner, np.arange(1, n_blocks), side="left")
     own = np.concatenate([c for c, _ in first] or [np.zeros((0, 2))]).reshape(-1, 2)
     own_v = np.concatenate([np.full(len(c), v) for v, (c, _) in enumerate(first)] or [np.zeros(0, int)])
+    own_a, own_b = np.searchsorted(values, own[:, 0]), np.searchsorted(values, own[:, 1])
+    n_day = np.stack([np.bincount(seq[b * block:(b + 1) * block], minlength=V) for b in range(n_blocks)])
     stack = np.zeros(0)
-    out = []
-    for b, chunk in enumerate(np.split(chained, cut)):
-        counts = np.bincount(seq[b * block:(b + 1) * block], minlength=V).astype(float)
-        w = counts[own_v]
-        parts = [np.c_[own[w > 0], w[w > 0]]]
+    chained_cycles = []
+    for chunk in np.split(chained, cut):
         cyc, stack = chained_pass(np.concatenate([stack, chunk]))
-        parts.append(np.c_[cyc, np.ones(len(cyc))])
+        chained_cycles.append(cyc)
+    lens = [len(c) for c in chained_cycles]
+    allc = np.concatenate(chained_cycles).reshape(-1, 2)
+    ca = np.split(np.searchsorted(values, allc[:, 0]), np.cumsum(lens)[:-1])
+    cb = np.split(np.searchsorted(values, allc[:, 1]), np.cumsum(lens)[:-1])
+    last = _residue_cycles(stack, residue)
+    la, lb = np.searchsorted(values, last[:, 0]), np.searchsorted(values, last[:, 1])
+    P = len(values)
+    out = []
+    for b in range(n_blocks):
+        w = n_day[b][own_v].astype(float)
+        k = w > 0
+        st, en, ct = [own_a[k], ca[b]], [own_b[k], cb[b]], [w[k], np.ones(lens[b])]
         if b == n_blocks - 1:
-            parts.append(_residue_cycles(stack, residue))
-        out.append(_to_cycles(parts, values))
-    total = _to_cycles([np.c_[values[c.start], values[c.end], c.count] for c in out], values)
-    return total, out
+            st, en, ct = st + [la], en + [lb], ct + [last[:, 2]]
+        kb = np.concatenate(st).astype(np.int64) * P + np.concatenate(en).astype(np.int64)
+        ub, ib = np.unique(kb, return_inverse=True)  # equal cycles of the day merged
+        out.append(Cycles(ub // P, ub % P, np.bincount(ib, weights=np.concatenate(ct).astype(float)), values))
+    key = np.concatenate([c.start * P + c.end for c in out])
+    uk, inv = np.unique(key, return_inverse=True)
+    cnt = np.bincount(inv, weights=np.concatenate([c.count for c in out]))
+    return Cycles(uk // P, uk % P, cnt, values), out
 
 
 def count_cycles(reversals: list, counts, residue: str = "repeat") -> Cycles:
