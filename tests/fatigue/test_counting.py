@@ -85,3 +85,80 @@ def test_rainflow_matrix_keeps_counts():
     H, re, me = rainflow_matrix(c.ranges, c.means, c.count)
     assert H.sum() == pytest.approx(c.total)
     assert re[0] == 0.0 and re[-1] == pytest.approx(c.ranges.max())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_peak_valley_equals_rainflow_reversals(seed):
+    # the vectorized junction filter keeps the same values as rainflow.reversals, plateaus
+    # (repeated values, as chained residues of one variant have) included
+    rng = np.random.default_rng(50 + seed)
+    y = np.round(rng.normal(size=3000).cumsum(), 0)  # rounding makes flat stretches
+    from dipperdyn.fatigue.counting import peak_valley
+
+    ref = np.array([v for _, v in rainflow.reversals(y.tolist())])
+    assert np.array_equal(peak_valley(y), ref)
+
+
+def test_cross_cycle_range_is_counted_in_sequence_only():
+    # two digs: peak 100 then valley -20 (dig A), peak 60 then valley -80 (dig B), each back
+    # to 0. The whole history pairs A's 100 with B's -80 (range 180, ASTM over the sequence);
+    # counting each dig on its own never sees a range above B's own 140.
+    a = np.array([0.0, 100.0, -20.0, 0.0])
+    b = np.array([0.0, 60.0, -80.0, 0.0])
+    seq = np.array([0, 1] * 50)
+    whole = count_sequence([a, b], seq)
+    per = count_cycles([a, b], np.bincount(seq))
+    assert whole.ranges[whole.count > 0].max() == 180.0
+    assert per.ranges.max() == 140.0
+    # and the Miner sum (m = 3) of the whole history is the larger: 180^3 + 80^3 > 140^3 + 120^3
+    assert np.sum(whole.count * whole.ranges**3) > np.sum(per.count * per.ranges**3)
+    assert whole.total == pytest.approx(per.total)  # same number of cycles, paired differently
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_blocks_add_up_to_the_whole_sequence(seed):
+    # counting block after block with the stack carried over is the same pass: the dated
+    # cycles sum to exactly the whole-sequence count (and to the point-by-point count)
+    from dipperdyn.fatigue.counting import count_sequence_blocks
+
+    rng = np.random.default_rng(300 + seed)
+    V = int(rng.integers(2, 6))
+    revs = [np.r_[0.0, rng.normal(size=int(rng.integers(3, 20))).cumsum(), 0.0] * 1e6 for _ in range(V)]
+    seq = rng.integers(0, V, size=int(rng.integers(50, 400)))
+    for residue in ("repeat", "half"):
+        total, blocks = count_sequence_blocks(revs, seq, int(rng.integers(1, 40)), residue)
+        whole = count_sequence(revs, seq, residue)
+        assert _multiset(total) == pytest.approx(_multiset(whole), rel=1e-12)
+        assert sum(b.total for b in blocks) == pytest.approx(whole.total, rel=1e-12)
+
+
+def test_blocks_date_the_cross_cycle_range():
+    # A B | A B in blocks of two digs: in the first block only B's 60 with A's -20 closes (80);
+    # the 180 of A's peak with B's valley stays open on the stack and closes in the second
+    # block, when A's 100 comes again
+    from dipperdyn.fatigue.counting import count_sequence_blocks
+
+    a = np.array([0.0, 100.0, -20.0, 0.0])
+    b = np.array([0.0, 60.0, -80.0, 0.0])
+    total, blocks = count_sequence_blocks([a, b], np.array([0, 1, 0, 1]), 2, "half")
+    first, second = (_by_range(x.ranges[x.count > 0], x.count[x.count > 0]) for x in blocks)
+    assert first == {80.0: 1.0}
+    assert second.get(180.0, 0.0) >= 1.0
+    assert total.total == pytest.approx(sum(x.total for x in blocks))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_chained_pass_equals_fatpack(seed):
+    # pyLife's compiled four-point loop against fatpack's on a long seeded reversal sequence
+    # (repeated values included, as chained residues have): the same cycles, the same residue
+    import fatpack
+    from collections import Counter
+
+    from dipperdyn.fatigue.counting import chained_pass, peak_valley
+
+    rng = np.random.default_rng(700 + seed)
+    rev = peak_valley(np.round(rng.normal(size=20000).cumsum() * 3, 0) * 1e6)
+    a, ra = chained_pass(rev)
+    b, rb = fatpack.find_rainflow_cycles(rev)
+    assert Counter(map(tuple, a.tolist())) == Counter(map(tuple, np.asarray(b).tolist()))
+    assert np.array_equal(ra, rb)

@@ -4,7 +4,8 @@
 sequence + :class:`FatigueOptions` -> :class:`FatigueResult` (frozen). Per site it
 
 1. takes the reversals of every variant's surface stress (membrane + bending) and counts the
-   whole sequence (:func:`~dipperdyn.fatigue.counting.count_sequence`);
+   whole sequence in order, dated by day (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`,
+   ``counting="sequence"``, the default), or each cycle of duty on its own (``"cycle"``);
 2. sums Miner damage per day on the site's S-N curve (thickness-corrected, IIW mean-stress
    factor), the damage-equivalent range at the counted cycles per day, days to initiation
    = allowed damage sum / damage per day, and the damage shares of each material and phase
@@ -22,10 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .counting import Cycles, count_cycles, count_sequence, reversal_indices
+from .counting import Cycles, count_cycles, count_sequence_blocks, reversal_indices
 from .duty import PHASES
-from .growth import (GrowthResult, critical_size_peak, days_to_size, growth_cycles,
-                     newman_raju_unit_sif)
+from .growth import (GrowthResult, critical_size_peak, days_to_size, days_to_size_ordered,
+                     growth_cycles, newman_raju_unit_sif)
 from .sn import IIW_MINER_SUM, FatigueInputError, equivalent_range, mean_stress_factor, sn_curve
 
 __all__ = ["FatigueOptions", "SiteFatigue", "FatigueResult", "assess", "default_crack"]
@@ -40,9 +41,11 @@ class FatigueOptions:
         miner_sum: allowed damage sum (IIW 2016 4.3.1: 0.5 for steel).
         loading: S-N slope below the knee, ``"variable"`` (IIW: 5) or ``"constant"`` (22).
         residual: IIW 3.5.2 residual-stress level for the mean-stress factor (``"high"``: none).
-        counting: ``"cycle"`` (each cycle of duty counted on its own, residue closed: fast,
-            the default) or ``"sequence"`` (the whole sequence in order, exact chaining;
-            :mod:`~dipperdyn.fatigue.counting`).
+        counting: ``"sequence"`` (the default: ASTM E1049-85 rainflow of the whole sequence
+            in its order, exact, with the cross-cycle ranges; about 1.5 s per site and year)
+            or ``"cycle"`` (each cycle of duty counted on its own, residue closed: 0.1 s per
+            site and year; misses the cross-cycle ranges, unconservative);
+            :mod:`~dipperdyn.fatigue.counting`, docs/fatigue.md.
         residue: ``"repeat"`` (close the residue by repetition) or ``"half"``.
         detectable_c: [m] half-length of the crack found at inspection (EJ: 10 mm, a 20 mm
             long indication, the size magnetic-particle inspection of a dirty weld finds).
@@ -61,7 +64,7 @@ class FatigueOptions:
     miner_sum: float = IIW_MINER_SUM
     loading: str = "variable"
     residual: str = "high"
-    counting: str = "cycle"
+    counting: str = "sequence"
     residue: str = "repeat"
     detectable_c: float = 0.010
     a_critical: float | None = None
@@ -132,7 +135,8 @@ class SiteFatigue:
 @dataclass(frozen=True, eq=False)
 class FatigueResult:
     """Fatigue of every site under one duty. ``variants``: the representative digs;
-    ``n_cycles``: length of the simulated sequence; ``days``: days it covers."""
+    ``n_cycles``: length of the simulated sequence; ``days``: days it covers; ``load_model``:
+    the load model of the digs (``"dipperdyn"`` or ``"dissertation"``)."""
 
     sites: tuple
     variants: tuple
@@ -141,6 +145,7 @@ class FatigueResult:
     days: float
     source: str = ""
     timings: dict = field(default_factory=dict)
+    load_model: str = "dipperdyn"
 
     def rows(self) -> list[dict]:
         """One row per site (the columns of ``hot_spots.csv``)."""
@@ -206,6 +211,13 @@ def _shares(keys_a, keys_b, d, names) -> dict:
     return out
 
 
+def _growth_of(cyc: Cycles, vals, mem, ben):
+    """:class:`~dipperdyn.fatigue.growth.GrowthCycles` of counted cycles (counts as given)."""
+    hi = np.where(vals[cyc.end] >= vals[cyc.start], cyc.end, cyc.start)
+    lo = np.where(hi == cyc.end, cyc.start, cyc.end)
+    return growth_cycles(vals[hi], vals[lo], mem[hi], mem[lo], ben[hi], ben[lo], cyc.count)
+
+
 def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), source: str = "",
            progress: bool = False) -> FatigueResult:
     """Damage, initiation and growth life of every site (module doc).
@@ -233,8 +245,11 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
     out = []
     for site in it:
         revs, vals, mem, ben, var, ph = _points(site, histories.phase)
+        blocks = None
         if options.counting == "sequence":
-            cyc = count_sequence(revs, seq, options.residue)
+            day = max(1, int(round(options.cycles_per_day)))  # blocks of one day of duty
+            cyc, blocks = count_sequence_blocks(revs, seq, day, options.residue)
+            block_days = np.minimum(day, len(seq) - day * np.arange(len(blocks))) / options.cycles_per_day
         else:
             cyc = count_cycles(revs, np.bincount(seq, minlength=len(revs)), options.residue)
         cyc = Cycles(cyc.start, cyc.end, cyc.count / days, cyc.values)
@@ -275,8 +290,13 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
             if a_crit <= c0:
                 note.append("critical size at or below the detectable size")
             else:
-                g = days_to_size(c0, a_crit, gc, k_unit, options.paris_C, options.paris_m,
-                                 options.walker_gamma, options.dk_threshold)
+                if blocks is None:
+                    g = days_to_size(c0, a_crit, gc, k_unit, options.paris_C, options.paris_m,
+                                     options.walker_gamma, options.dk_threshold)
+                else:  # the cycles in the order they close over the sequence (docs/fatigue.md)
+                    g = days_to_size_ordered(c0, a_crit, [_growth_of(b, vals, mem, ben) for b in blocks],
+                                             block_days, gc, k_unit, options.paris_C, options.paris_m,
+                                             options.walker_gamma, options.dk_threshold)
                 if np.isfinite(g.days) and g.days > 0:
                     growth = g
                 else:

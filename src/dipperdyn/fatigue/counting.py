@@ -1,30 +1,32 @@
 """Rainflow counting of a duty: a long sequence of cycles drawn from a few dig variants.
 
 Libraries (compared in docs/fatigue.md): ``rainflow`` (ASTM E1049-85 three-point method,
-exact peak-valley filter :func:`rainflow.reversals`) and ``fatpack`` (four-point method of
-Amzallag et al. 1994 / ISO 12110-2 with a residue, :func:`fatpack.find_rainflow_cycles`).
-Nothing here counts by hand: the reversals come from ``rainflow.reversals``, every cycle from
-``fatpack.find_rainflow_cycles``.
+exact peak-valley filter :func:`rainflow.reversals`), ``fatpack`` (four-point method of
+Amzallag et al. 1994 / ISO 12110-2 with a residue, :func:`fatpack.find_rainflow_cycles`) and
+pyLife (the same four-point method, compiled: ``pylife.stress.rainflow.FourPointDetector``).
+Nothing here counts by hand: the reversals come from ``rainflow.reversals`` (or the
+vectorized :func:`peak_valley`, tested equal), every cycle from fatpack or pyLife (tested
+equal to each other).
 
 A year of duty is about 10^6 digs of 20-40 reversals each; counting the whole history point by
-point takes minutes per site. The four-point method has the property
+point takes minutes per site in pure Python. The four-point method has the property
 
     cycles(A + B) = closed(A) + closed(B) + cycles(residue(A) + residue(B))
 
 (a closed cycle only depends on its neighbours' being larger; Amzallag et al. 1994 section 4),
 so each variant is counted once (its closed cycles, times the number of times it is drawn),
-and only the short residues are chained through the sequence. The chaining state (the residue
-so far) takes values from a finite set, so each transition (state, variant) is counted by the
-library once and then looked up: the loop over the sequence is a dictionary look-up per dig.
-How many distinct states arise depends on the site: where every dig's peak differs and the
-digs return to nearly the same stress, the state is a staircase of the recent peaks and
-nearly every dig makes a new one (minutes for a year). :func:`count_cycles` is the fast
-alternative used for long duties: every cycle of duty is counted on its own, its residue
-closed by repetition (each dig is a complete load cycle from the empty dipper back to it,
-the "ground-air-ground" cycle); the year's counts are then the variants' counts times how
-often each is drawn, exact for that definition and independent of the order. It differs
-from the sequence count only in which empty-dipper valley each dig's peak is paired with;
-docs/fatigue.md gives the difference measured on the dipper's sites.
+and only the short residues (3-6 points per cycle of duty) are chained through the sequence
+and counted in order (:func:`count_sequence`: the rainflow count of the whole
+history in its strict order, as ASTM E1049-85 defines it, which pairs the largest peak of one
+dig with the deepest valley of another: the cross-cycle ranges). Cost: one pass of the library
+over the chained residues (pyLife's compiled four-point loop, tested equal to fatpack's),
+a few seconds for a year at one site.
+:func:`count_cycles` is the fast alternative: every cycle of duty is counted on its own, its
+residue closed by repetition (each dig taken as a complete load cycle from the empty dipper
+back to it); the year's counts are then the variants' counts times how often each is drawn,
+independent of the order. It misses the cross-cycle ranges (it pairs each dig's peak with
+its own empty-dipper valley), so it is unconservative; docs/fatigue.md gives the difference
+measured on the dipper's sites.
 :func:`count_direct` counts the concatenated history point by point; the tests check both
 give the same cycles.
 
@@ -41,7 +43,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["Cycles", "reversal_indices", "count_sequence", "count_cycles", "count_direct", "rainflow_matrix"]
+__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "chained_pass", "count_cycles", "count_direct", "rainflow_matrix"]
 
 
 @dataclass(frozen=True)
@@ -111,6 +113,26 @@ def _first_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(cyc, float).reshape(-1, 2), np.asarray(res, float)
 
 
+def chained_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One four-point pass over a long reversal sequence [Pa]: (closed cycles (k, 2) as
+    [from, to] values, residue). pyLife's compiled four-point loop
+    (``pylife.stress.rainflow.FourPointDetector``, Bosch Research), about 0.3 µs a point
+    against fatpack's 6 µs, and tested equal to ``fatpack.find_rainflow_cycles`` (cycles and
+    residue). ``rev`` must be reversals (:func:`peak_valley`); its last point is flushed, and
+    the detector's copy of that cached point is merged back into one."""
+    rev = np.asarray(rev, float)
+    if len(rev) < 4:
+        return np.zeros((0, 2)), rev
+    import pylife.stress.rainflow as RF
+
+    det = RF.FourPointDetector(recorder=RF.FullRecorder())
+    det.process(rev, flush=True)
+    rec = det.recorder
+    cyc = np.c_[np.asarray(rec.values_from, float), np.asarray(rec.values_to, float)].reshape(-1, 2)
+    res = np.asarray(det.residuals, float)
+    return cyc, res[np.r_[True, res[1:] != res[:-1]]] if len(res) else res
+
+
 def _residue_cycles(res: np.ndarray, residue: str) -> np.ndarray:
     """(k, 3) [start, end, count] of the final residue."""
     if len(res) < 2:
@@ -140,8 +162,48 @@ def _to_cycles(parts: list[np.ndarray], values: np.ndarray) -> Cycles:
     return Cycles(uk // P, uk % P, cnt, values)
 
 
+def peak_valley(y, return_index: bool = False):
+    """The reversals of ``y`` [Pa] as values: consecutive equal values merged (the first
+    kept), then every point kept where the slope changes sign, and both ends. Vectorized;
+    equal to the values of ``rainflow.reversals`` (tested), used where the per-cycle residues
+    are chained. ``return_index``: also the indices into ``y`` of the points kept."""
+    y = np.asarray(y, float)
+    idx = np.arange(len(y))
+    if len(y) >= 2:
+        keep = np.r_[True, y[1:] != y[:-1]]
+        y, idx = y[keep], idx[keep]
+    if len(y) >= 3:
+        d = np.diff(y)
+        keep = np.r_[True, d[:-1] * d[1:] < 0, True]
+        y, idx = y[keep], idx[keep]
+    return (y, idx) if return_index else y
+
+
+def chain_residues(residues: list, sequence) -> np.ndarray:
+    """``residues[sequence[0]] + residues[sequence[1]] + ...`` as one array [Pa]
+    (vectorized gather, no Python loop over the sequence)."""
+    lens = np.array([len(r) for r in residues], dtype=np.int64)
+    flat = np.concatenate([np.asarray(r, float) for r in residues] or [np.zeros(0)])
+    offs = np.r_[0, np.cumsum(lens)[:-1]]
+    seq = np.asarray(sequence, dtype=np.int64)
+    n = lens[seq]
+    tot = int(n.sum())
+    if tot == 0:
+        return np.zeros(0)
+    start = np.repeat(offs[seq] - np.r_[0, np.cumsum(n)[:-1]], n)
+    return flat[start + np.arange(tot)]
+
+
 def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles:
-    """Rainflow cycles of the history ``reversals[sequence[0]] + reversals[sequence[1]] + ...``.
+    """Rainflow cycles of the history ``reversals[sequence[0]] + reversals[sequence[1]] + ...``
+    in its strict order (ASTM E1049-85 rainflow of the whole history, four-point form).
+
+    Each variant's closed cycles are counted once (times its occurrences); the residues of
+    the N cycles, chained in sequence order and peak-valley filtered at the junctions, are
+    then counted in one pass of pyLife's four-point loop (:func:`chained_pass`; the
+    decomposition in the module doc; exact, tested equal to :func:`count_direct`, fatpack
+    point by point, on the concatenated history). Cost: about 0.3 µs per chained residue
+    point (3-6 points per cycle of duty): under a second for a year at one site.
 
     Args:
         reversals: per variant, the stress values [Pa] of one cycle of duty (any 1-D history;
@@ -162,35 +224,72 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
     first = [_first_pass(r) for r in revs]
     n_v = np.bincount(seq, minlength=V).astype(float)
     parts = [np.c_[c, np.full(len(c), n_v[v])] for v, (c, _) in enumerate(first) if n_v[v]]
-    res_v = [r for _, r in first]
-    states: list[np.ndarray] = [np.zeros(0)]
-    index: dict[tuple, int] = {(): 0}
-    nxt: dict[int, int] = {}
-    emitted: dict[int, np.ndarray] = {}
-    keys = np.empty(len(seq), dtype=np.int64)
-    sid = 0
-    get = nxt.get
-    for i, v in enumerate(seq.tolist()):
-        k = sid * V + v
-        s = get(k)
-        if s is None:
-            cyc, res = _first_pass(_reversals(np.concatenate([states[sid], res_v[v]])))
-            t = tuple(res.tolist())
-            s = index.get(t)
-            if s is None:
-                s = index[t] = len(states)
-                states.append(res)
-            nxt[k] = s
-            emitted[k] = cyc
-        keys[i] = k
-        sid = s
-    uk, mult = np.unique(keys, return_counts=True)
-    for k, m in zip(uk.tolist(), mult.tolist()):
-        c = emitted[k]
-        if len(c):
-            parts.append(np.c_[c, np.full(len(c), float(m))])
-    parts.append(_residue_cycles(states[sid], residue))
+    chained = peak_valley(chain_residues([r for _, r in first], seq))
+    cyc, res = chained_pass(chained)
+    parts.append(np.c_[cyc, np.ones(len(cyc))])
+    parts.append(_residue_cycles(res, residue))
     return _to_cycles(parts, values)
+
+
+def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = "repeat"):
+    """:func:`count_sequence` with every cycle dated: the cycles that close in each block of
+    ``block`` consecutive cycles of duty (a day of duty), in sequence order.
+
+    The chained residues are peak-valley filtered once over the whole sequence, split where
+    the blocks meet and counted block after block, the stack left by one block carried into
+    the next (the library's loop continued: the same cycles as one pass). A dig's own closed
+    cycles belong to its block; the residue of the whole sequence, closed by repetition or as
+    half cycles, to the last block (it closes when the duty starts over).
+
+    Returns:
+        (total :class:`Cycles`, list of per-block :class:`Cycles` on the same alphabet).
+    """
+    _check(residue)
+    revs = [_reversals(np.asarray(r, float)) for r in reversals]
+    V = len(revs)
+    seq = np.asarray(sequence, dtype=np.int64)
+    if V == 0 or seq.ndim != 1 or len(seq) == 0 or seq.min() < 0 or seq.max() >= V:
+        raise FatigueInputError(f"the cycle sequence must index the {V} variants")
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
+    values = np.unique(np.concatenate(revs))
+    first = [_first_pass(r) for r in revs]
+    res_v = [r for _, r in first]
+    n_blocks = -(-len(seq) // int(block))
+    owner = np.repeat(np.arange(len(seq)), np.array([len(r) for r in res_v])[seq]) // int(block)
+    chained, kept = peak_valley(chain_residues(res_v, seq), return_index=True)
+    owner = owner[kept]
+    cut = np.searchsorted(owner, np.arange(1, n_blocks), side="left")
+    own = np.concatenate([c for c, _ in first] or [np.zeros((0, 2))]).reshape(-1, 2)
+    own_v = np.concatenate([np.full(len(c), v) for v, (c, _) in enumerate(first)] or [np.zeros(0, int)])
+    own_a, own_b = np.searchsorted(values, own[:, 0]), np.searchsorted(values, own[:, 1])
+    n_day = np.stack([np.bincount(seq[b * block:(b + 1) * block], minlength=V) for b in range(n_blocks)])
+    stack = np.zeros(0)
+    chained_cycles = []
+    for chunk in np.split(chained, cut):
+        cyc, stack = chained_pass(np.concatenate([stack, chunk]))
+        chained_cycles.append(cyc)
+    lens = [len(c) for c in chained_cycles]
+    allc = np.concatenate(chained_cycles).reshape(-1, 2)
+    ca = np.split(np.searchsorted(values, allc[:, 0]), np.cumsum(lens)[:-1])
+    cb = np.split(np.searchsorted(values, allc[:, 1]), np.cumsum(lens)[:-1])
+    last = _residue_cycles(stack, residue)
+    la, lb = np.searchsorted(values, last[:, 0]), np.searchsorted(values, last[:, 1])
+    P = len(values)
+    out = []
+    for b in range(n_blocks):
+        w = n_day[b][own_v].astype(float)
+        k = w > 0
+        st, en, ct = [own_a[k], ca[b]], [own_b[k], cb[b]], [w[k], np.ones(lens[b])]
+        if b == n_blocks - 1:
+            st, en, ct = st + [la], en + [lb], ct + [last[:, 2]]
+        kb = np.concatenate(st).astype(np.int64) * P + np.concatenate(en).astype(np.int64)
+        ub, ib = np.unique(kb, return_inverse=True)  # equal cycles of the day merged
+        out.append(Cycles(ub // P, ub % P, np.bincount(ib, weights=np.concatenate(ct).astype(float)), values))
+    key = np.concatenate([c.start * P + c.end for c in out])
+    uk, inv = np.unique(key, return_inverse=True)
+    cnt = np.bincount(inv, weights=np.concatenate([c.count for c in out]))
+    return Cycles(uk // P, uk % P, cnt, values), out
 
 
 def count_cycles(reversals: list, counts, residue: str = "repeat") -> Cycles:
