@@ -101,6 +101,13 @@ def test_end_to_end_coarse_mesh(shovel, tmp_path):
 
     df = pd.read_csv(paths["csv"])
     assert list(df.columns[:3]) == ["site", "kind", "detail"] and "equivalent_stress_range_mpa" in df
-    assert df["days_to_failure"].notna().all() and (df["days_to_failure"] > 0).all()
+    # a named crack site always has a life; a hot spot whose crack-opening stress is never
+    # tensile on this one-dig duty has no growth: its cell is empty and its note says why (no
+    # NaN, 0 or inf shown as a result)
+    named = ~df["site"].str.startswith("HS")
+    assert df.loc[named, "days_to_failure"].notna().all() and (df.loc[named, "days_to_failure"] > 0).all()
+    grows = df["days_to_failure"].notna()
+    assert (df.loc[grows, "days_to_failure"] > 0).all() and np.isfinite(df.loc[grows, "days_to_failure"]).all()
+    assert df.loc[~grows, "note"].fillna("").str.len().gt(0).all()
     html = fatigue_section(run.result, tmp_path / "fig")
     assert html.startswith("<section") and "days to failure" in html
