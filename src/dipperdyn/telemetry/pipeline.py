@@ -11,8 +11,8 @@
    :data:`DIG_END_EXTENSION_S` past its end), so that the jump of acceleration where the cut
    starts and the braking after the bank exit are not smeared into the dig (the default dig
    starts at -13 m/s² of crowd acceleration and leaves the bank at 2.3 m/s); the digging force
-   is 0 where the lip is not in the bank (on the floor, within ``FLOOR_TOL_M``, or at the
-   bench top); the fill model over the dig, then the payload from the carry samples at least
+   is 0 where the lip is not in the bank (on the floor or at the bench top, within
+   ``FLOOR_TOL_M`` of either level); the fill model over the dig, then the payload from the carry samples at least
    half a carry window away from the dig's end (or, later, from the end of the inconsistency,
    by at most half a dig window: the braking after a bank exit is not followed by the filters)
    and the dump's start (the fill model's end-of-dig
@@ -41,10 +41,14 @@ __all__ = ["IdentifyOptions", "CycleResult", "IdentifiedRecord", "identify", "CY
 #: [s] samples past the dig's end also used by the dig's own derivative filter. The motion
 #: is continuous to its acceleration there (the bank lets go, the drives carry on), but not at
 #: the dig's start (the cut starts the crowd's deceleration at once), so the start gets none.
-#: 0.15 s is a tenth of the dig window: the one-sided end fit of a window that stops at the
-#: dig's end amplifies the angle noise (force RMS error up to 7.5 % of the peak over 30 seeded
-#: cycles); 0.15 s gives at most 4.4 %, 0.3 s lets the carry's braking in (5.4 %).
-DIG_END_EXTENSION_S = 0.15
+#: The one-sided end fit of a window that stops at the dig's end amplifies the angle noise, a
+#: window reaching far into the carry lets its braking in (the default dig's crowd
+#: acceleration falls from +1.2 to -7 m/s² in the carry's first 0.2 s). Force RMS error / peak
+#: over 100 seeded cycles (20 Hz, seed 2026; in brackets a second set, seed 777), mean / worst:
+#: 0.1 s 3.47 % / 4.73 % (3.34 / 4.33), 0.15 s 3.64 % / 4.81 % (3.52 / 4.50), 0.2 s
+#: (3.89 / 4.72); 0 s and 0.05 s are worse (worst 9.2 % and 8.0 %, before the bench-top
+#: tolerance of ``identify``). 0.1 s: two samples at 20 Hz.
+DIG_END_EXTENSION_S = 0.1
 
 CYCLE_COLUMNS = (
     "cycle", "source", "t_start_s", "t_end_s", "t_dig_end_s", "t_dump_start_s", "t_dump_end_s",
@@ -187,7 +191,11 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
                 continue
             mh = m1 * pay.mass_kg
             y = dh_forward(shovel.params, q[:, 0], q[:, 1])[:, 1]
-            in_bank = (y > shovel.params.toe_y + FLOOR_TOL_M) & (y < top)
+            # at the bench top, as on the floor, the lip within FLOOR_TOL_M of that level counts as
+            # there: the dig's last sample is where the segmentation found the lip at the top, and
+            # the dig's own filter puts it within the lip height's noise (2.6 cm std) of it, below it
+            # about half of the time (a force of 15 % of the peak where the bank has let go)
+            in_bank = (y > shovel.params.toe_y + FLOOR_TOL_M) & (y < top - FLOOR_TOL_M)
             df = digging_force(shovel, cal, t, q, v, a, piece.tau[sl], mh, ph, None if own else eff_d[sl], in_bank)
             end = min(w.end, piece.n - 1)
             out.append(CycleResult(
