@@ -32,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("--material", default="base", help="material of the fill model during the dig (default base)")
     p.add_argument("--c0", type=float, default=10.0, help="Zelenin C0 of the fill model (default 10)")
     p.add_argument("--workers", type=int, default=None,
-                   help="Dask worker processes for a folder (default 1; 0: plain loop in this process)")
+                   help="Dask worker processes of the sweep runner for a folder (default 1; 0: plain loop in this process)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     g = p.add_argument_group("synthetic telemetry (instead of identifying)")
     g.add_argument("--synthetic", action="store_true",
@@ -106,7 +106,13 @@ def run(args: argparse.Namespace) -> int:
     else:
         workers = 1 if args.workers is None else args.workers
     if inst is None:
-        res = identify_files(files, spec, workers=workers if len(files) > 1 else 0)
+        import math
+        import sys
+
+        workers = workers if len(files) > 1 else 0
+        # chunks of at most 10 files (the runner's per-point cost is then small), at least one per worker
+        chunk = max(1, min(10, math.ceil(len(files) / max(1, workers))))
+        res = identify_files(files, spec, workers=workers, chunk=chunk, progress=sys.stderr.isatty())
         cycles, forces, skipped = res.cycles, res.forces, list(res.skipped)
     else:
         import pandas as pd
