@@ -48,3 +48,17 @@ def test_regularize_splits_long_gaps_and_masks_short_ones():
     pieces = regularize(Telemetry(t, q, q.copy()))
     assert len(pieces) == 2
     assert pieces[0].n == 200 and (~pieces[0].valid).sum() == 2
+
+
+@pytest.mark.parametrize("n", [31, 63, 400, 401])
+def test_short_inputs_as_matrices_equal_the_filter(n):
+    """Inputs up to SHORT_MAX samples go through the cached filter matrices, longer ones through
+    savgol_filter: both are the same linear filter (round-off, 1e-12 of the signal's scale)."""
+    from scipy.signal import savgol_filter
+
+    rng = np.random.default_rng(n)
+    q = np.cumsum(rng.standard_normal((n, 2)), axis=0)
+    out = derivatives(q, 0.05, 1.5, 5)
+    for k in range(3):
+        ref = savgol_filter(q, 31, 5, deriv=k, delta=0.05, axis=0, mode="interp")
+        np.testing.assert_allclose(out[k], ref, rtol=0, atol=1e-12 * np.abs(q).max() / 0.05**k)

@@ -150,6 +150,7 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
     for piece in regularize(tel, options.max_gap_s):
         if piece.t[-1] - piece.t[0] < 4 * options.carry_window_s:
             continue
+        rate = piece.rate_hz  # [Hz] once per piece (a median over its samples)
         kd = joint_kinematics(piece, options.dig_window_s, options.polyorder)
         kc = joint_kinematics(piece, options.carry_window_s, options.polyorder)
         eff_d = cal.efforts(kd.q, kd.v, kd.a)  # once per piece, sliced per cycle
@@ -163,9 +164,11 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
             skipped.append(str(exc))
             continue
         found_any = True
-        hw = 0 if kc.measured else sg_window(piece.rate_hz, options.carry_window_s, options.polyorder) // 2
-        hwd = 0 if kd.measured else sg_window(piece.rate_hz, options.dig_window_s, options.polyorder) // 2
-        for w in windows:
+        hw = 0 if kc.measured else sg_window(rate, options.carry_window_s, options.polyorder) // 2
+        hwd = 0 if kd.measured else sg_window(rate, options.dig_window_s, options.polyorder) // 2
+        digs = [_dig_kinematics(piece, kd, w, rate, options) for w in windows]
+        own_eff = _own_efforts(cal, digs)  # one batched RNEA for every own-filtered dig
+        for w, (q, v, a, own), eff_own in zip(windows, digs, own_eff):
             keep = np.zeros(piece.n, bool)
             # the carry's model explains the efforts from where the inconsistency quietens, at most
             # the dig filter's half window after the dig's end (its error of the braking spreads no
@@ -174,11 +177,7 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
             keep[first: max(w.dump_start - hw, first)] = True
             keep &= piece.valid
             sl = slice(w.dig_start, w.dig_end + 1)
-            t, q, v, a = kd.t[sl], kd.q[sl], kd.v[sl], kd.a[sl]
-            own = not kd.measured and sl.stop - sl.start >= sg_window(piece.rate_hz, options.dig_window_s, options.polyorder)
-            if own:  # the dig's own samples only: the filter does not smear the phase changes into it
-                ext = min(int(round(DIG_END_EXTENSION_S * piece.rate_hz)), piece.n - sl.stop)
-                q, v, a = (x[:x.shape[0] - ext] for x in derivatives(piece.q[sl.start:sl.stop + ext], 1.0 / piece.rate_hz, options.dig_window_s, options.polyorder))
+            t = kd.t[sl]
             lip = lip_kinematics(shovel.params, t, q, v, a)
             m1, ph = payload_history(shovel, lip, 1.0, options.material, options.c0)  # shape, scaled below
             px, pz = crowd_frame_point(shovel.params, q[-1:], ph[-1:])
@@ -196,7 +195,7 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
             # the dig's own filter puts it within the lip height's noise (2.6 cm std) of it, below it
             # about half of the time (a force of 15 % of the peak where the bank has let go)
             in_bank = (y > shovel.params.toe_y + FLOOR_TOL_M) & (y < top - FLOOR_TOL_M)
-            df = digging_force(shovel, cal, t, q, v, a, piece.tau[sl], mh, ph, None if own else eff_d[sl], in_bank)
+            df = digging_force(shovel, cal, t, q, v, a, piece.tau[sl], mh, ph, eff_own if own else eff_d[sl], in_bank)
             end = min(w.end, piece.n - 1)
             out.append(CycleResult(
                 cycle=first_cycle + len(out), source=tel.source, t_start_s=float(piece.t[w.dig_start]),
@@ -206,3 +205,29 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
     if not found_any:
         raise SegmentationError(skipped[0] if skipped else f"{tel.source}: no piece long enough to hold a cycle")
     return IdentifiedRecord(tel.source, tuple(out), tuple(skipped), float(tel.t[-1] - tel.t[0]))
+
+
+def _dig_kinematics(piece: Telemetry, kd, w, rate: float, options: IdentifyOptions):
+    """(q, v, a, own) over the dig of window ``w``: filtered on the dig's own samples (and
+    :data:`DIG_END_EXTENSION_S` past its end) when the dig is at least one filter window long
+    and the positions are differentiated, so that the filter does not smear the phase changes
+    into it (``own``); else the piece's kinematics."""
+    sl = slice(w.dig_start, w.dig_end + 1)
+    own = not kd.measured and sl.stop - sl.start >= sg_window(rate, options.dig_window_s, options.polyorder)
+    if not own:
+        return kd.q[sl], kd.v[sl], kd.a[sl], False
+    ext = min(int(round(DIG_END_EXTENSION_S * rate)), piece.n - sl.stop)
+    q, v, a = (x[:x.shape[0] - ext] for x in derivatives(piece.q[sl.start:sl.stop + ext], 1.0 / rate,
+                                                         options.dig_window_s, options.polyorder))
+    return q, v, a, True
+
+
+def _own_efforts(cal: Calibration, digs: list) -> list:
+    """``cal.efforts(q, v, a)`` of each own-filtered dig (``None`` for the others), computed in
+    one batched call."""
+    own = [d for d in digs if d[3]]
+    if not own:
+        return [None] * len(digs)
+    Q, V, A = (np.concatenate([d[k] for d in own]) for k in range(3))
+    parts = iter(np.split(cal.efforts(Q, V, A), np.cumsum([d[0].shape[0] for d in own])[:-1]))
+    return [next(parts) if d[3] else None for d in digs]

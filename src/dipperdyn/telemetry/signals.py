@@ -21,6 +21,7 @@ steps between measured samples, unless they fall on a measured sample.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,10 +59,29 @@ def derivatives(q: Array, dt: float, window_s: float = WINDOW_S, polyorder: int 
 
     q = np.asarray(q, float)
     w = sg_window(1.0 / dt, window_s, polyorder)
-    if q.shape[0] < w:
-        raise TelemetryError(f"a piece of {q.shape[0]} samples is shorter than the {w}-sample derivative window")
+    n = q.shape[0]
+    if n < w:
+        raise TelemetryError(f"a piece of {n} samples is shorter than the {w}-sample derivative window")
+    if n <= SHORT_MAX:  # a dig: one matrix product per derivative instead of three filters with edge fits
+        ops = _short_operators(n, w, polyorder, float(dt))
+        return ops[0] @ q, ops[1] @ q, ops[2] @ q
     out = [savgol_filter(q, w, polyorder, deriv=k, delta=dt, axis=0, mode="interp") for k in range(3)]
     return out[0], out[1], out[2]
+
+
+#: longest input (samples) whose filter is applied as a cached (n, n) matrix (:func:`derivatives`).
+SHORT_MAX = 400
+
+
+@functools.lru_cache(maxsize=16)
+def _short_operators(n: int, w: int, polyorder: int, dt: float) -> tuple[Array, Array, Array]:
+    """The filter as three (n, n) matrices (smoothing, first and second derivative): the
+    Savitzky-Golay filter with ``interp`` edges is linear in the samples, so filtering the
+    identity gives its matrix; the same result as filtering the samples, to round-off."""
+    from scipy.signal import savgol_filter
+
+    eye = np.eye(n)
+    return tuple(savgol_filter(eye, w, polyorder, deriv=k, delta=dt, axis=0, mode="interp") for k in range(3))
 
 
 def regularize(tel: Telemetry, max_gap_s: float = 1.0, jitter: float = 0.01) -> list[Telemetry]:
