@@ -10,7 +10,9 @@ the second derivative is of the order of ``q'''' W² / 80``, the noise of the or
 ``sigma / (h² sqrt(w⁵))`` (``h`` the step, ``w`` the number of samples); 0.55 s balances the
 two for a shovel's joint motion (0.1° angle noise, 20 Hz; ``tests/telemetry/test_signals.py``
 checks the stated accuracy on a known signal). Ends use the filter's ``interp`` mode (the
-polynomial of the first/last window).
+polynomial of the first/last window). A short input (a dig, at most :data:`SHORT_MAX` samples)
+is filtered by the same filter written as three cached matrices (it is linear in the samples),
+one product each instead of three filter calls with their edge fits.
 
 **Gaps.** A record is split where the time step exceeds ``max_gap_s`` (default 1 s); each piece
 is put on a uniform grid at the median step (cubic spline for positions, linear for efforts)
