@@ -4,8 +4,8 @@ A point of the stage is one **chunk** of telemetry files (input ``files``, a JSO
 paths readable by the workers: absolute paths for a remote scheduler) on one calibrated machine
 (input ``machine``, :meth:`MachineSpec.calibration_json`; the shovel parameters are the sweep's
 own, ``preset`` or ``params``). Files per point rather than one file per point: the runner's
-per-point cost (a staging directory, a record, file transfer; tens of milliseconds) is then
-small against identifying ten files of ten cycles (about 0.7 s). The point writes
+per-point cost (a task, a staging directory, a record and its Parquet file) is then paid once
+per chunk, small against identifying ten files of ten cycles (about a second of CPU). The point writes
 ``cycles.parquet`` (the rows of ``cycles.csv``), ``forces.parquet`` (force histories) and
 ``skipped.json``; its scalar outputs are counts. Every point with the same parameters and
 machine shares one prepared (shovel, calibration) per worker.
