@@ -11,8 +11,8 @@
    :data:`DIG_END_EXTENSION_S` past its end), so that the jump of acceleration where the cut
    starts and the braking after the bank exit are not smeared into the dig (the default dig
    starts at -13 m/s² of crowd acceleration and leaves the bank at 2.3 m/s); the digging force
-   is 0 where the lip is not in the bank (on the floor, within ``FLOOR_TOL_M``, or at the
-   bench top); the fill model over the dig, then the payload from the carry samples at least
+   is 0 where the lip is not in the bank (on the floor or at the bench top, within
+   ``FLOOR_TOL_M`` of either level); the fill model over the dig, then the payload from the carry samples at least
    half a carry window away from the dig's end (or, later, from the end of the inconsistency,
    by at most half a dig window: the braking after a bank exit is not followed by the filters)
    and the dump's start (the fill model's end-of-dig
@@ -41,10 +41,14 @@ __all__ = ["IdentifyOptions", "CycleResult", "IdentifiedRecord", "identify", "CY
 #: [s] samples past the dig's end also used by the dig's own derivative filter. The motion
 #: is continuous to its acceleration there (the bank lets go, the drives carry on), but not at
 #: the dig's start (the cut starts the crowd's deceleration at once), so the start gets none.
-#: 0.15 s is a tenth of the dig window: the one-sided end fit of a window that stops at the
-#: dig's end amplifies the angle noise (force RMS error up to 7.5 % of the peak over 30 seeded
-#: cycles); 0.15 s gives at most 4.4 %, 0.3 s lets the carry's braking in (5.4 %).
-DIG_END_EXTENSION_S = 0.15
+#: The one-sided end fit of a window that stops at the dig's end amplifies the angle noise, a
+#: window reaching far into the carry lets its braking in (the default dig's crowd
+#: acceleration falls from +1.2 to -7 m/s² in the carry's first 0.2 s). Force RMS error / peak
+#: over 100 seeded cycles (20 Hz, seed 2026; in brackets a second set, seed 777), mean / worst:
+#: 0.1 s 3.47 % / 4.73 % (3.34 / 4.33), 0.15 s 3.64 % / 4.81 % (3.52 / 4.50), 0.2 s
+#: (3.89 / 4.72); 0 s and 0.05 s are worse (worst 9.2 % and 8.0 %, before the bench-top
+#: tolerance of ``identify``). 0.1 s: two samples at 20 Hz.
+DIG_END_EXTENSION_S = 0.1
 
 CYCLE_COLUMNS = (
     "cycle", "source", "t_start_s", "t_end_s", "t_dig_end_s", "t_dump_start_s", "t_dump_end_s",
@@ -146,6 +150,7 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
     for piece in regularize(tel, options.max_gap_s):
         if piece.t[-1] - piece.t[0] < 4 * options.carry_window_s:
             continue
+        rate = piece.rate_hz  # [Hz] once per piece (a median over its samples)
         kd = joint_kinematics(piece, options.dig_window_s, options.polyorder)
         kc = joint_kinematics(piece, options.carry_window_s, options.polyorder)
         eff_d = cal.efforts(kd.q, kd.v, kd.a)  # once per piece, sliced per cycle
@@ -159,9 +164,11 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
             skipped.append(str(exc))
             continue
         found_any = True
-        hw = 0 if kc.measured else sg_window(piece.rate_hz, options.carry_window_s, options.polyorder) // 2
-        hwd = 0 if kd.measured else sg_window(piece.rate_hz, options.dig_window_s, options.polyorder) // 2
-        for w in windows:
+        hw = 0 if kc.measured else sg_window(rate, options.carry_window_s, options.polyorder) // 2
+        hwd = 0 if kd.measured else sg_window(rate, options.dig_window_s, options.polyorder) // 2
+        digs = [_dig_kinematics(piece, kd, w, rate, options) for w in windows]
+        own_eff = _own_efforts(cal, digs)  # one batched RNEA for every own-filtered dig
+        for w, (q, v, a, own), eff_own in zip(windows, digs, own_eff):
             keep = np.zeros(piece.n, bool)
             # the carry's model explains the efforts from where the inconsistency quietens, at most
             # the dig filter's half window after the dig's end (its error of the braking spreads no
@@ -170,11 +177,7 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
             keep[first: max(w.dump_start - hw, first)] = True
             keep &= piece.valid
             sl = slice(w.dig_start, w.dig_end + 1)
-            t, q, v, a = kd.t[sl], kd.q[sl], kd.v[sl], kd.a[sl]
-            own = not kd.measured and sl.stop - sl.start >= sg_window(piece.rate_hz, options.dig_window_s, options.polyorder)
-            if own:  # the dig's own samples only: the filter does not smear the phase changes into it
-                ext = min(int(round(DIG_END_EXTENSION_S * piece.rate_hz)), piece.n - sl.stop)
-                q, v, a = (x[:x.shape[0] - ext] for x in derivatives(piece.q[sl.start:sl.stop + ext], 1.0 / piece.rate_hz, options.dig_window_s, options.polyorder))
+            t = kd.t[sl]
             lip = lip_kinematics(shovel.params, t, q, v, a)
             m1, ph = payload_history(shovel, lip, 1.0, options.material, options.c0)  # shape, scaled below
             px, pz = crowd_frame_point(shovel.params, q[-1:], ph[-1:])
@@ -187,8 +190,12 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
                 continue
             mh = m1 * pay.mass_kg
             y = dh_forward(shovel.params, q[:, 0], q[:, 1])[:, 1]
-            in_bank = (y > shovel.params.toe_y + FLOOR_TOL_M) & (y < top)
-            df = digging_force(shovel, cal, t, q, v, a, piece.tau[sl], mh, ph, None if own else eff_d[sl], in_bank)
+            # at the bench top, as on the floor, the lip within FLOOR_TOL_M of that level counts as
+            # there: the dig's last sample is where the segmentation found the lip at the top, and
+            # the dig's own filter puts it within the lip height's noise (2.6 cm std) of it, below it
+            # about half of the time (a force of 15 % of the peak where the bank has let go)
+            in_bank = (y > shovel.params.toe_y + FLOOR_TOL_M) & (y < top - FLOOR_TOL_M)
+            df = digging_force(shovel, cal, t, q, v, a, piece.tau[sl], mh, ph, eff_own if own else eff_d[sl], in_bank)
             end = min(w.end, piece.n - 1)
             out.append(CycleResult(
                 cycle=first_cycle + len(out), source=tel.source, t_start_s=float(piece.t[w.dig_start]),
@@ -198,3 +205,29 @@ def identify(tel: Telemetry, shovel, calibration: Calibration | None = None,
     if not found_any:
         raise SegmentationError(skipped[0] if skipped else f"{tel.source}: no piece long enough to hold a cycle")
     return IdentifiedRecord(tel.source, tuple(out), tuple(skipped), float(tel.t[-1] - tel.t[0]))
+
+
+def _dig_kinematics(piece: Telemetry, kd, w, rate: float, options: IdentifyOptions):
+    """(q, v, a, own) over the dig of window ``w``: filtered on the dig's own samples (and
+    :data:`DIG_END_EXTENSION_S` past its end) when the dig is at least one filter window long
+    and the positions are differentiated, so that the filter does not smear the phase changes
+    into it (``own``); else the piece's kinematics."""
+    sl = slice(w.dig_start, w.dig_end + 1)
+    own = not kd.measured and sl.stop - sl.start >= sg_window(rate, options.dig_window_s, options.polyorder)
+    if not own:
+        return kd.q[sl], kd.v[sl], kd.a[sl], False
+    ext = min(int(round(DIG_END_EXTENSION_S * rate)), piece.n - sl.stop)
+    q, v, a = (x[:x.shape[0] - ext] for x in derivatives(piece.q[sl.start:sl.stop + ext], 1.0 / rate,
+                                                         options.dig_window_s, options.polyorder))
+    return q, v, a, True
+
+
+def _own_efforts(cal: Calibration, digs: list) -> list:
+    """``cal.efforts(q, v, a)`` of each own-filtered dig (``None`` for the others), computed in
+    one batched call."""
+    own = [d for d in digs if d[3]]
+    if not own:
+        return [None] * len(digs)
+    Q, V, A = (np.concatenate([d[k] for d in own]) for k in range(3))
+    parts = iter(np.split(cal.efforts(Q, V, A), np.cumsum([d[0].shape[0] for d in own])[:-1]))
+    return [next(parts) if d[3] else None for d in digs]
