@@ -25,16 +25,18 @@ from __future__ import annotations
 
 import copy
 import functools
-
 import math
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import MISSING, dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
+
+from pydantic import Field, ValidationError, create_model, model_validator
 
 from . import plausible
 from .errors import MaterialError
+from .validation import NonNegative, Number, Positive, Schema, Text, number, one_line
 
 __all__ = ["Material", "load_material", "list_materials", "series2_c0"]
 
@@ -94,45 +96,87 @@ class Material:
         return replace(self, **changes)
 
 
+_ANGLES = ("friction_angle", "wall_friction_angle")
+#: The type and bounds of every field. The friction angles' range is a relation, checked after
+#: their plausible range so that an angle given in degrees is named as that unit slip.
+_TYPES: dict[str, Any] = {
+    "name": Text,
+    "density": Positive,  # [kg/m³]
+    "friction_angle": Number,  # [rad], in (0, pi/2): _relations
+    "cohesion": NonNegative,  # [Pa]
+    "wall_friction_angle": Number,  # [rad], in [0, friction_angle]: _relations
+    "c0": Positive,  # [-]
+    "adhesion": NonNegative,  # [Pa]
+    "swell_factor": number(ge=1.0, le=3.0),  # [-] bank -> loose volume
+    "fill_factor": number(gt=0.0, le=1.5),  # [-] of the rated capacity
+    "description": Annotated[str, Field(strict=True)],
+}
+_FIELDS = [f.name for f in fields(Material) if f.name != "source"]
+_DEFAULTS = {f.name: (... if f.default is MISSING else f.default) for f in fields(Material)}
+_SCHEMA = create_model("MaterialSchema", __base__=Schema, **{k: (_TYPES[k], _DEFAULTS[k]) for k in _FIELDS})
+
+
+class _FileSchema(Schema):
+    """A material table of a TOML file: each angle in radians or (``<angle>_deg``) in degrees."""
+
+    friction_angle_deg: Number | None = None
+    wall_friction_angle_deg: Number | None = None
+
+    @model_validator(mode="after")
+    def _one_unit_per_angle(self) -> "_FileSchema":
+        for key in _ANGLES:
+            rad, deg = getattr(self, key), getattr(self, key + "_deg")
+            if rad is not None and deg is not None:
+                raise ValueError(f"give '{key}' [rad] or '{key}_deg' [deg], not both")
+            if rad is None and deg is None:
+                raise ValueError(f"missing key '{key}'")
+        return self
+
+    def material_fields(self) -> dict[str, Any]:
+        """The :class:`Material` fields given (angles in radians)."""
+        out = self.model_dump(exclude_unset=True, exclude={k + "_deg" for k in _ANGLES})
+        for key in _ANGLES:
+            deg = getattr(self, key + "_deg")
+            if deg is not None:
+                out[key] = math.radians(deg)
+        return out
+
+
+#: The file schema: the fields of :data:`_SCHEMA`, the angles optional (given in either unit).
+_FILE_SCHEMA = create_model(
+    "MaterialFileSchema", __base__=_FileSchema,
+    **{k: ((_TYPES[k] | None, None) if k in _ANGLES else (_TYPES[k], _DEFAULTS[k])) for k in _FIELDS},
+)
+_KNOWN = sorted(_FILE_SCHEMA.model_fields)
+
+
+def _error(exc: ValidationError, where: str) -> MaterialError:
+    return one_line(exc, where, MaterialError, known=_KNOWN)  # type: ignore[return-value]
+
+
 def _validate(m: Material) -> None:
-    src = m.source
-    if not isinstance(m.name, str) or not m.name:
-        raise MaterialError(f"{src}: material name must be a non-empty string, got {m.name!r}")
-    for key in ("density", "friction_angle", "cohesion", "wall_friction_angle", "c0", "adhesion", "swell_factor", "fill_factor"):
-        v = getattr(m, key)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise MaterialError(f"{src}: material '{m.name}': '{key}' must be a finite number, got {v!r}")
+    where = f"{m.source}: material '{m.name}'"
+    try:
+        _SCHEMA.model_validate({k: getattr(m, k) for k in _FIELDS})
+    except ValidationError as exc:
+        raise _error(exc, where) from None
     for key in ("density", "friction_angle", "wall_friction_angle", "cohesion", "adhesion", "c0"):
-        plausible.check(key, getattr(m, key), where=f"{src}: material '{m.name}': ")  # unit slips
-    if m.density <= 0:
-        raise MaterialError(f"{src}: material '{m.name}': density must be > 0 kg/m³, got {m.density!r}")
-    if m.c0 <= 0:
-        raise MaterialError(f"{src}: material '{m.name}': c0 must be > 0, got {m.c0!r}")
+        plausible.check(key, getattr(m, key), where=f"{where}: ")  # unit slips
+    _relations(m, where)
+
+
+def _relations(m: Material, where: str) -> None:
+    """Checks of the friction angles (after their plausible range)."""
     if not (0.0 < m.friction_angle < math.pi / 2):
         raise MaterialError(
-            f"{src}: material '{m.name}': friction_angle must lie in (0, 90) deg, got "
-            f"{math.degrees(m.friction_angle):.4g} deg"
+            f"{where}: friction_angle must lie in (0, 90) deg, got {math.degrees(m.friction_angle):.4g} deg"
         )
     if not (0.0 <= m.wall_friction_angle <= m.friction_angle + 1e-12):
         raise MaterialError(
-            f"{src}: material '{m.name}': wall_friction_angle must lie in [0, friction_angle] "
+            f"{where}: wall_friction_angle must lie in [0, friction_angle] "
             f"(soil-steel friction cannot exceed internal friction), got "
             f"{math.degrees(m.wall_friction_angle):.4g} deg vs phi {math.degrees(m.friction_angle):.4g} deg"
         )
-    if m.cohesion < 0:
-        raise MaterialError(f"{src}: material '{m.name}': cohesion must be >= 0 Pa, got {m.cohesion!r}")
-    if m.adhesion < 0:
-        raise MaterialError(f"{src}: material '{m.name}': adhesion must be >= 0 Pa, got {m.adhesion!r}")
-    if not (1.0 <= m.swell_factor <= 3.0):
-        raise MaterialError(f"{src}: material '{m.name}': swell_factor must lie in [1, 3], got {m.swell_factor!r}")
-    if not (0.0 < m.fill_factor <= 1.5):
-        raise MaterialError(f"{src}: material '{m.name}': fill_factor must lie in (0, 1.5], got {m.fill_factor!r}")
-
-
-_ANGLES = ("friction_angle", "wall_friction_angle")
-_NUMBERS = ("density", "cohesion", "c0", "adhesion", "swell_factor", "fill_factor")
-_KNOWN = {"name", "description", "base", *_NUMBERS, *_ANGLES, *(a + "_deg" for a in _ANGLES)}
-_REQUIRED = ("density", "friction_angle", "cohesion", "wall_friction_angle")
 
 
 @functools.lru_cache(maxsize=1)
@@ -152,42 +196,11 @@ def list_materials() -> list[str]:
 
 
 def _from_mapping(data: dict[str, Any], name: str, source: str) -> Material:
-    if not isinstance(data, dict):
-        raise MaterialError(f"{source}: material '{name}' must be a TOML table")
-    unknown = sorted(set(data) - _KNOWN)
-    if unknown:
-        raise MaterialError(
-            f"{source}: material '{name}': unknown key '{unknown[0]}' (known keys: {', '.join(sorted(_KNOWN - {'base'}))})"
-        )
-    clean: dict[str, Any] = {}
-    for key in ("name", "description"):
-        if key in data:
-            if not isinstance(data[key], str):
-                raise MaterialError(f"{source}: material '{name}': '{key}' must be a string")
-            clean[key] = data[key]
-
-    def number(key: str) -> float:
-        v = data[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise MaterialError(
-                f"{source}: material '{name}': '{key}' must be a number, got {type(v).__name__} {v!r}"
-            )
-        return float(v)
-
-    for key in _NUMBERS:
-        if key in data:
-            clean[key] = number(key)
-    for key in _ANGLES:
-        if key in data and key + "_deg" in data:
-            raise MaterialError(f"{source}: material '{name}': give '{key}' [rad] or '{key}_deg' [deg], not both")
-        if key in data:
-            clean[key] = number(key)
-        elif key + "_deg" in data:
-            clean[key] = math.radians(number(key + "_deg"))
-    for key in _REQUIRED:
-        if key not in clean:
-            raise MaterialError(f"{source}: material '{name}': missing key '{key}'")
-    clean.setdefault("name", name)
+    """The material of one TOML table (``name`` defaults to the table's or the file's name)."""
+    try:
+        clean = _FILE_SCHEMA.model_validate({"name": name, **data}).material_fields()
+    except ValidationError as exc:
+        raise _error(exc, f"{source}: material '{name}'") from None
     return Material(**clean, source=source)
 
 
@@ -195,7 +208,7 @@ def _shipped_material(name: str) -> Material:
     table = _shipped()
     if name not in table:
         raise MaterialError(f"unknown material '{name}' (shipped: {', '.join(table)}; or give a TOML file path)")
-    return _from_mapping({"name": name, **table[name]}, name, f"materials.toml[{name}]")
+    return _from_mapping(table[name], name, f"materials.toml[{name}]")
 
 
 def load_material(name_or_path: str | Path | Material) -> Material:

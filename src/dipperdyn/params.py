@@ -21,13 +21,13 @@ import tomllib
 from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
+from pydantic import ValidationError, create_model
 
 from . import plausible
 from .errors import ParameterError
-from .validation import Number, Text, one_line
+from .validation import NonNegative, Number, Positive, Schema, Text, one_line
 
 __all__ = ["ShovelParams", "load_params", "load_preset", "list_presets"]
 
@@ -134,17 +134,13 @@ def _field_type(name: str) -> Any:
     if name == "name":
         return Text
     if name in _POSITIVE:
-        return Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
+        return Positive
     if name in _NON_NEGATIVE:
-        return Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)]
+        return NonNegative
     return Number
 
 
-class _Schema(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-_SCHEMA = create_model("ShovelParamsSchema", __base__=_Schema, **{n: (_field_type(n), ...) for n in _FIELDS})
+_SCHEMA = create_model("ShovelParamsSchema", __base__=Schema, **{n: (_field_type(n), ...) for n in _FIELDS})
 
 
 def _relations(p: dict[str, Any], source: str) -> None:

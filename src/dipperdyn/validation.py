@@ -1,11 +1,14 @@
 """Declarative validation of TOML inputs with pydantic v2, and the ONE adapter that turns a
 :class:`pydantic.ValidationError` into dipperdyn's one-line error messages.
 
-Types used by the schemas (parameter files, sweep files):
+Types used by the schemas (shovel parameter files, sweep files, material files, dipper
+geometry files):
 
 * :data:`Number` a finite real number; ``true``/``false`` and strings are refused (TOML ``1``
-  is accepted as ``1.0``);
-* :data:`Integer`, :data:`Boolean`, :data:`Text` (non-empty string) likewise strict.
+  is accepted as ``1.0``); :func:`number` the same with bounds (``number(gt=0)``), and the two
+  used most, :data:`Positive` (> 0) and :data:`NonNegative` (>= 0);
+* :data:`Integer`, :data:`Boolean`, :data:`Text` (non-empty string) likewise strict;
+  :func:`integer` an integer with bounds (``integer(ge=1)``).
 
 :func:`one_line` formats the first (most useful) error of a validation: unknown keys first, then
 missing keys, then the others in the schema's order, e.g. ``my.toml: key 'dipper_mass' must be
@@ -17,20 +20,50 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Callable, Iterable, Mapping
 
-from pydantic import Field, StrictBool, StrictInt, StringConstraints, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, StringConstraints, ValidationError
 
 from .errors import DipperdynError
 
-__all__ = ["Number", "Integer", "Boolean", "Text", "describe", "one_line", "first_error"]
+__all__ = [
+    "Number", "Positive", "NonNegative", "Integer", "Boolean", "Text", "number", "integer",
+    "Schema", "describe", "one_line", "first_error",
+]
 
-Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+
+class Schema(BaseModel):
+    """Base of the input schemas: a key the schema does not know is an error."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+def number(**bounds: float) -> Any:
+    """A finite real number (int accepted, bool and str refused) within pydantic's numeric
+    ``bounds`` (``gt``, ``ge``, ``lt``, ``le``), e.g. ``number(gt=0, le=1.5)``."""
+    return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds)]
+
+
+def integer(**bounds: int) -> Any:
+    """An integer (bool and float refused) within ``bounds`` (``ge=1``...)."""
+    return Annotated[int, Field(strict=True, **bounds)]
+
+
+Number = number()
 """A finite real number (int accepted, bool refused)."""
+Positive = number(gt=0)
+"""A finite real number > 0."""
+NonNegative = number(ge=0)
+"""A finite real number >= 0."""
 Integer = StrictInt
 Boolean = StrictBool
 Text = Annotated[str, StringConstraints(strict=True, min_length=1)]
 """A non-empty string."""
 
 _PRIORITY = {"extra_forbidden": 0, "missing": 1}
+#: pydantic's bound errors: (operator shown, key of the bound in the error's context).
+_BOUNDS = {
+    "greater_than": (">", "gt"), "greater_than_equal": (">=", "ge"),
+    "less_than": ("<", "lt"), "less_than_equal": ("<=", "le"),
+}
 
 
 def first_error(exc: ValidationError) -> dict[str, Any]:
@@ -67,14 +100,9 @@ def describe(err: dict[str, Any], plural: bool = False) -> str:
         return f"must be {'' if plural else 'a '}non-empty string{s}, {got}"
     if t == "finite_number":
         return f"must be finite, got {v!r}"
-    if t == "greater_than":
-        return f"must be > {ctx.get('gt')}, got {v!r}"
-    if t == "greater_than_equal":
-        return f"must be >= {ctx.get('ge')}, got {v!r}"
-    if t == "less_than":
-        return f"must be < {ctx.get('lt')}, got {v!r}"
-    if t == "less_than_equal":
-        return f"must be <= {ctx.get('le')}, got {v!r}"
+    if t in _BOUNDS:
+        op, bound = _BOUNDS[t]
+        return f"must be {op} {ctx.get(bound)}, got {v!r}"
     if t in ("dict_type", "model_type"):
         return f"must be a table, got {type(v).__name__}"
     if t == "list_type":

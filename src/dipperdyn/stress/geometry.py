@@ -14,14 +14,16 @@ the rated capacity (28.44 m³ for the P&H 4100 XPC) and matches the payload poly
 
 from __future__ import annotations
 
-import math
 import tomllib
-from dataclasses import dataclass, fields, replace
+from dataclasses import MISSING, dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError, create_model, model_validator
+
 from ..errors import ParameterError
+from ..validation import Number, Positive, Schema, integer, one_line
 
 __all__ = ["DipperGeometry", "load_dipper_geometry", "dipper_presets", "DIPPER_KEYS"]
 
@@ -134,45 +136,68 @@ DIPPER_KEYS = tuple(
     f.name for f in fields(DipperGeometry)
     if f.name not in ("inner_width", "inner_length", "inner_height", "source")
 )
+_INNER = ("inner_width", "inner_length", "inner_height")
+_DEFAULTS = {f.name: (... if f.default is MISSING else f.default) for f in fields(DipperGeometry)}
+_WANTS = {"n_teeth": "an integer >= 1"}
+
+
+def _field_type(name: str) -> Any:
+    if name == "n_teeth":
+        return integer(ge=1)
+    if name == "mount_y0":
+        return Number  # may be 0 (the pad's lower edge on the bottom plate); range: _relations
+    return Positive  # [m] every size, [kg/m³] the density: zero or negative is impossible
+
+
+#: A dipper geometry file: the keys of :data:`DIPPER_KEYS` (the inner sizes come from the shovel).
+_FILE_SCHEMA = create_model(
+    "DipperFileSchema", __base__=Schema, **{k: (_field_type(k), _DEFAULTS[k]) for k in DIPPER_KEYS}
+)
+
+
+class _Relations(Schema):
+    """The checks between the sizes of a whole :class:`DipperGeometry`."""
+
+    @model_validator(mode="after")
+    def _fits(self) -> "_Relations":
+        g: Any = self
+        if g.mount_y0 < 0 or g.mount_y1 > g.inner_height or g.mount_y0 >= g.mount_y1:
+            raise ValueError(
+                f"keys 'mount_y0' < 'mount_y1' must lie in [0, inner_height = "
+                f"{g.inner_height:.4g}] m, got {g.mount_y0!r}, {g.mount_y1!r}"
+            )
+        if g.lip_thickness <= g.bottom_thickness:
+            raise ValueError(
+                f"key 'lip_thickness' ({g.lip_thickness}) must exceed 'bottom_thickness' "
+                f"({g.bottom_thickness}): the lip is the thickened front of the bottom"
+            )
+        if g.lip_length >= g.inner_length:
+            raise ValueError(f"key 'lip_length' must be < inner_length ({g.inner_length})")
+        pitch = g.inner_width / g.n_teeth
+        if g.tooth_base_width > 0.95 * pitch:
+            raise ValueError(
+                f"key 'tooth_base_width' ({g.tooth_base_width}) leaves no gap between "
+                f"{g.n_teeth} teeth over {g.inner_width} m (pitch {pitch:.4g} m)"
+            )
+        if g.tooth_tip_width > g.tooth_base_width or g.tooth_tip_height > g.lip_thickness:
+            raise ValueError("the tooth tip ('tooth_tip_width', 'tooth_tip_height') "
+                             "must not exceed its base (tooth_base_width, lip_thickness)")
+        if g.mount_width > g.inner_width:
+            raise ValueError(f"key 'mount_width' must be <= inner_width ({g.inner_width})")
+        return self
+
+
+#: A whole geometry: the file's keys, the inner sizes [m] (> 0) and their relations.
+_SCHEMA = create_model(
+    "DipperGeometrySchema", __base__=(_FILE_SCHEMA, _Relations), **{k: (Positive, ...) for k in _INNER}
+)
 
 
 def _validate(g: DipperGeometry) -> None:
-    src = g.source
-    for f in fields(g):
-        v = getattr(g, f.name)
-        if f.name == "source":
-            continue
-        if f.name == "n_teeth":
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ParameterError(f"{src}: key 'n_teeth' must be an integer >= 1, got {v!r}")
-            continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ParameterError(f"{src}: key '{f.name}' must be a finite number, got {v!r}")
-        if f.name not in ("mount_y0",) and v <= 0:
-            what = "thickness" if "thickness" in f.name else "value"
-            raise ParameterError(f"{src}: key '{f.name}' must be > 0 (zero {what} is impossible), got {v!r}")
-    if g.mount_y0 < 0 or g.mount_y1 > g.inner_height or g.mount_y0 >= g.mount_y1:
-        raise ParameterError(
-            f"{src}: keys 'mount_y0' < 'mount_y1' must lie in [0, inner_height = "
-            f"{g.inner_height:.4g}] m, got {g.mount_y0!r}, {g.mount_y1!r}"
-        )
-    if g.lip_thickness <= g.bottom_thickness:
-        raise ParameterError(
-            f"{src}: key 'lip_thickness' ({g.lip_thickness}) must exceed 'bottom_thickness' "
-            f"({g.bottom_thickness}): the lip is the thickened front of the bottom"
-        )
-    if g.lip_length >= g.inner_length:
-        raise ParameterError(f"{src}: key 'lip_length' must be < inner_length ({g.inner_length})")
-    if g.tooth_base_width > 0.95 * g.tooth_pitch:
-        raise ParameterError(
-            f"{src}: key 'tooth_base_width' ({g.tooth_base_width}) leaves no gap between "
-            f"{g.n_teeth} teeth over {g.inner_width} m (pitch {g.tooth_pitch:.4g} m)"
-        )
-    if g.tooth_tip_width > g.tooth_base_width or g.tooth_tip_height > g.lip_thickness:
-        raise ParameterError(f"{src}: the tooth tip ('tooth_tip_width', 'tooth_tip_height') "
-                             "must not exceed its base (tooth_base_width, lip_thickness)")
-    if g.mount_width > g.inner_width:
-        raise ParameterError(f"{src}: key 'mount_width' must be <= inner_width ({g.inner_width})")
+    try:
+        _SCHEMA.model_validate({k: getattr(g, k) for k in (*DIPPER_KEYS, *_INNER)})
+    except ValidationError as exc:
+        raise one_line(exc, g.source, ParameterError, known=DIPPER_KEYS, wants=_WANTS) from None
 
 
 def dipper_presets() -> list[str]:
@@ -248,12 +273,10 @@ def load_dipper_geometry(path: Path | str | None = None, params=None, preset: st
     if overrides:
         data.update(overrides)
         src = src + " (+ overrides)"
-    unknown = sorted(set(data) - set(DIPPER_KEYS))
-    if unknown:
-        raise ParameterError(f"{src}: unknown key '{unknown[0]}' (known keys: {', '.join(DIPPER_KEYS)})")
-    missing = [k for k in DIPPER_KEYS if k not in data and k != "steel_density"]
-    if missing:
-        raise ParameterError(f"{src}: missing key '{missing[0]}'")
+    try:  # the file's keys alone (unknown, missing, types) before the sizes are combined
+        _FILE_SCHEMA.model_validate(data)
+    except ValidationError as exc:
+        raise one_line(exc, src, ParameterError, known=DIPPER_KEYS, wants=_WANTS) from None
     return DipperGeometry(
         inner_width=float(params.dipper_width),
         inner_length=float(params.dipper_inner_length),
