@@ -174,3 +174,25 @@ def test_parameter_file_errors(tmp_path, body, words):
     with pytest.raises(ParameterError) as exc:
         load_params(f)
     _one_line(exc, f, *words)
+
+
+# --- reading the files (one reader for every TOML input) --------------------------------------
+def test_unreadable_files_are_one_line_errors(tmp_path, geometry):
+    latin1 = tmp_path / "latin1.toml"
+    latin1.write_bytes('base = "coal"\nname = "K\xf6hle"\n'.encode("latin-1"))
+    with pytest.raises(MaterialError) as exc:
+        M.load_material(latin1)
+    _one_line(exc, latin1, "not UTF-8 text (byte 23)")  # 14 + 9 bytes before "\xf6"
+    folder = tmp_path / "dir.toml"
+    folder.mkdir()
+    with pytest.raises(MaterialError) as exc:
+        M.load_material(folder)
+    _one_line(exc, folder, "is a directory, not a material file")
+    with pytest.raises(ParameterError) as exc:
+        geometry.load_dipper_geometry(tmp_path / "none.toml")
+    _one_line(exc, tmp_path / "none.toml", "dipper geometry file not found")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("n_teeth = = 3\n")
+    with pytest.raises(ParameterError) as exc:
+        geometry.load_dipper_geometry(bad)
+    _one_line(exc, bad, "invalid TOML")

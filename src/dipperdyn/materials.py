@@ -36,7 +36,7 @@ from pydantic import Field, ValidationError, create_model, model_validator
 
 from . import plausible
 from .errors import MaterialError
-from .validation import NonNegative, Number, Positive, Schema, Text, number, one_line
+from .validation import NonNegative, Number, Positive, Schema, Text, number, one_line, read_toml
 
 __all__ = ["Material", "load_material", "list_materials", "series2_c0"]
 
@@ -233,14 +233,7 @@ def load_material(name_or_path: str | Path | Material) -> Material:
             f"unknown material '{name_or_path}' (shipped: {', '.join(list_materials())}; or give a TOML file path)"
         )
     src = str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise MaterialError(f"{src}: material file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MaterialError(f"{src}: cannot read material file: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise MaterialError(f"{src}: invalid TOML: {exc}") from None
+    data = read_toml(path, MaterialError, "material file")
     name = path.stem
     if len(data) == 1 and isinstance(next(iter(data.values())), dict):
         name, data = next(iter(data.items()))

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
@@ -27,7 +26,7 @@ from pydantic import ValidationError, create_model
 
 from . import plausible
 from .errors import ParameterError
-from .validation import NonNegative, Number, Positive, Schema, Text, one_line
+from .validation import NonNegative, Number, Positive, Schema, Text, one_line, read_toml
 
 __all__ = ["ShovelParams", "load_params", "load_preset", "list_presets"]
 
@@ -192,23 +191,6 @@ def _from_mapping(data: dict[str, Any], source: str) -> ShovelParams:
     return _construct(_checked(data, source))
 
 
-def _read_toml(path: Path | str, text: str | None = None) -> dict[str, Any]:
-    try:
-        if text is None:
-            text = Path(path).read_bytes().decode("utf-8")
-        return tomllib.loads(text)
-    except FileNotFoundError:
-        raise ParameterError(f"{path}: parameter file not found") from None
-    except IsADirectoryError:
-        raise ParameterError(f"{path}: is a directory, not a parameter file") from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f"{path}: not UTF-8 text (byte {exc.start}); save the file as UTF-8") from None
-    except OSError as exc:
-        raise ParameterError(f"{path}: cannot read parameter file: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{path}: invalid TOML: {exc}") from None
-
-
 def _pop_override(data: dict[str, Any], source: str) -> bool:
     allow = data.pop(OVERRIDE_KEY, False)
     if not isinstance(allow, bool):
@@ -226,7 +208,7 @@ def _preset_mapping(name: str) -> tuple[dict[str, Any], str]:
     if name not in list_presets():
         raise ParameterError(f"unknown preset '{name}' (available: {', '.join(list_presets())})")
     res = resources.files("dipperdyn") / "presets" / f"{name}.toml"
-    data = _read_toml(f"preset:{name}", res.read_text(encoding="utf-8"))
+    data = read_toml(f"preset:{name}", ParameterError, "parameter file", res.read_text(encoding="utf-8"))
     return data, f"preset:{name}"
 
 
@@ -256,7 +238,7 @@ def load_params(path: Path | str, allow_implausible: bool = False) -> ShovelPara
             key and the file named in the message.
     """
     src = str(path)
-    data = _read_toml(path)
+    data = read_toml(path, ParameterError, "parameter file")
     allow = _pop_override(data, src) or allow_implausible
     base = data.pop("base", None)
     if base is not None:

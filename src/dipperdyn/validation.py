@@ -18,6 +18,8 @@ used as it is.
 
 from __future__ import annotations
 
+import tomllib
+from pathlib import Path
 from typing import Annotated, Any, Callable, Iterable, Mapping
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, StringConstraints, ValidationError
@@ -26,8 +28,37 @@ from .errors import DipperdynError
 
 __all__ = [
     "Number", "Positive", "NonNegative", "Integer", "Boolean", "Text", "number", "integer",
-    "Schema", "describe", "one_line", "first_error",
+    "Schema", "describe", "one_line", "first_error", "read_toml",
 ]
+
+
+def read_toml(path: Path | str, error: type[DipperdynError], what: str, text: str | None = None) -> dict[str, Any]:
+    """The TOML table of the file ``path``, or a one-line ``error`` naming it.
+
+    Args:
+        path: the file (named first in every message).
+        error: the error class raised (:class:`~dipperdyn.errors.ParameterError`, ...).
+        what: what the file is, for the messages (``"parameter file"``).
+        text: the file's text if already read (a shipped resource): only parsed.
+
+    Raises:
+        error: ``<path>: <what> not found``, ``is a directory``, ``not UTF-8 text (byte N)``,
+            ``cannot read <what>: <reason>`` or ``invalid TOML: <parser's message>``.
+    """
+    try:
+        if text is None:
+            text = Path(path).read_bytes().decode("utf-8")
+        return tomllib.loads(text)
+    except FileNotFoundError:
+        raise error(f"{path}: {what} not found") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a directory, not a {what}") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text (byte {exc.start}); save the file as UTF-8") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: invalid TOML: {exc}") from None
 
 
 class Schema(BaseModel):

@@ -14,7 +14,6 @@ the rated capacity (28.44 m³ for the P&H 4100 XPC) and matches the payload poly
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import MISSING, dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
@@ -23,7 +22,7 @@ from typing import Any
 from pydantic import ValidationError, create_model, model_validator
 
 from ..errors import ParameterError
-from ..validation import Number, Positive, Schema, integer, one_line
+from ..validation import Number, Positive, Schema, integer, one_line, read_toml
 
 __all__ = ["DipperGeometry", "load_dipper_geometry", "dipper_presets", "DIPPER_KEYS"]
 
@@ -230,17 +229,8 @@ def _read(path: Path | str | None, preset: str = "ph4100xpc") -> tuple[dict[str,
             )
         text = (resources.files("dipperdyn") / "presets" / "dipper" / f"{preset}.toml").read_text("utf-8")
         src = f"preset:dipper/{preset}"
-    else:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ParameterError(f"{path}: dipper geometry file not found") from None
-        src = str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{src}: invalid TOML: {exc}") from None
-    return data, src
+        return read_toml(src, ParameterError, "dipper geometry file", text), src
+    return read_toml(path, ParameterError, "dipper geometry file"), str(path)
 
 
 def load_dipper_geometry(path: Path | str | None = None, params=None, preset: str | None = None,
