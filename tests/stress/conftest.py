@@ -1,4 +1,8 @@
-"""Shared fixtures of the stress tests: a duck-typed dig cycle and a small dipper model."""
+"""Shared fixtures of the stress tests: a duck-typed dig cycle and a small dipper model.
+
+The mesh and unit-field cache of the whole session is a temporary directory (the repository's
+root ``conftest.py``); the cache tests that need a cold store make their own ``FieldCache``.
+"""
 
 from __future__ import annotations
 
@@ -8,21 +12,6 @@ import numpy as np
 import pytest
 
 from dipperdyn.params import load_preset
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _private_field_cache(tmp_path_factory):
-    """Every stress test reads and writes the mesh/unit-field cache in a temporary directory,
-    never the user's cache."""
-    import os
-
-    old = os.environ.get("DIPPERDYN_CACHE_DIR")
-    os.environ["DIPPERDYN_CACHE_DIR"] = str(tmp_path_factory.mktemp("dipperdyn-cache"))
-    yield
-    if old is None:
-        os.environ.pop("DIPPERDYN_CACHE_DIR", None)
-    else:
-        os.environ["DIPPERDYN_CACHE_DIR"] = old
 
 
 def fake_cycle(n: int = 31, seed: int = 3, scale: float = 1.0):
