@@ -144,7 +144,7 @@ def _field_type(name: str) -> Any:
     if name == "n_teeth":
         return integer(ge=1)
     if name == "mount_y0":
-        return Number  # may be 0 (the pad's lower edge on the bottom plate); range: _relations
+        return Number  # may be 0 (the pad's lower edge on the bottom plate); range: _Relations
     return Positive  # [m] every size, [kg/m³] the density: zero or negative is impossible
 
 
