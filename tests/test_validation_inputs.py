@@ -196,3 +196,19 @@ def test_unreadable_files_are_one_line_errors(tmp_path, geometry):
     with pytest.raises(ParameterError) as exc:
         geometry.load_dipper_geometry(bad)
     _one_line(exc, bad, "invalid TOML")
+
+
+def test_allow_implausible_is_true_or_false(tmp_path):
+    """The what-if switch of material and parameter files: a bool, nothing else."""
+    f = tmp_path / "m.toml"
+    f.write_text('base = "coal"\nallow_implausible = "yes"\ndensity = 1.45\n')
+    with pytest.raises(MaterialError) as exc:
+        M.load_material(f)
+    _one_line(exc, f, "key 'allow_implausible' must be true or false, got 'yes'")
+    f.write_text('base = "coal"\nallow_implausible = true\ndensity = 1.45\n')  # t/m³ on purpose
+    assert M.load_material(f).density == 1.45
+    p = tmp_path / "p.toml"
+    p.write_text('base = "ph4100xpc"\nallow_implausible = 1\n')
+    with pytest.raises(ParameterError) as exc:
+        load_params(p)
+    _one_line(exc, p, "key 'allow_implausible' must be true or false, got 1")

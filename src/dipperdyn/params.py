@@ -26,7 +26,7 @@ from pydantic import ValidationError, create_model
 
 from . import plausible
 from .errors import ParameterError
-from .validation import NonNegative, Number, Positive, Schema, Text, one_line, read_toml
+from .validation import NonNegative, Number, Positive, Schema, Text, one_line, pop_flag, read_toml
 
 __all__ = ["ShovelParams", "load_params", "load_preset", "list_presets"]
 
@@ -192,10 +192,7 @@ def _from_mapping(data: dict[str, Any], source: str) -> ShovelParams:
 
 
 def _pop_override(data: dict[str, Any], source: str) -> bool:
-    allow = data.pop(OVERRIDE_KEY, False)
-    if not isinstance(allow, bool):
-        raise ParameterError(f"{source}: key '{OVERRIDE_KEY}' must be true or false, got {allow!r}")
-    return allow
+    return pop_flag(data, OVERRIDE_KEY, source, ParameterError)
 
 
 def list_presets() -> list[str]:

@@ -28,8 +28,17 @@ from .errors import DipperdynError
 
 __all__ = [
     "Number", "Positive", "NonNegative", "Integer", "Boolean", "Text", "number", "integer",
-    "Schema", "describe", "one_line", "first_error", "read_toml",
+    "Schema", "describe", "one_line", "first_error", "read_toml", "pop_flag",
 ]
+
+
+def pop_flag(data: dict[str, Any], key: str, source: str, error: type[DipperdynError]) -> bool:
+    """Remove ``key`` from the TOML table ``data`` and return it: true or false (default false),
+    anything else a one-line ``error`` (``my.toml: key 'allow_implausible' must be true or false``)."""
+    value = data.pop(key, False)
+    if not isinstance(value, bool):
+        raise error(f"{source}: key '{key}' must be true or false, got {value!r}")
+    return value
 
 
 def read_toml(path: Path | str, error: type[DipperdynError], what: str, text: str | None = None) -> dict[str, Any]:
