@@ -33,7 +33,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Mapping
@@ -43,7 +42,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, TypeAd
 from .. import plausible
 from ..errors import DipperdynError, ImplausibleError, SweepError
 from ..params import ShovelParams, load_params, load_preset
-from ..validation import Number, Text, one_line
+from ..validation import Number, Text, one_line, read_toml
 
 __all__ = ["SweepSpec", "Point", "load_spec", "parse_spec", "canonical_json", "point_id"]
 
@@ -433,18 +432,5 @@ def load_spec(path: Path | str, model: str | None = None) -> SweepSpec:
     ``model``: the load model of the points whose file does not give one (see :func:`parse_spec`).
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise SweepError(f"{path}: sweep file not found") from None
-    except IsADirectoryError:
-        raise SweepError(f"{path}: is a directory, not a sweep file") from None
-    except UnicodeDecodeError as exc:
-        raise SweepError(f"{path}: not UTF-8 text (byte {exc.start}); save the file as UTF-8") from None
-    except OSError as exc:
-        raise SweepError(f"{path}: cannot read sweep file: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, SweepError, "sweep file")
     return parse_spec(data, source=str(path), base_dir=path.parent, model=model)
