@@ -19,6 +19,7 @@ and why.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import tomllib
@@ -201,7 +202,13 @@ def _load_toml() -> dict:
 
 
 def crack_presets() -> dict[str, Crack]:
-    """All crack presets of ``data/cracks.toml`` by name (I-IX first)."""
+    """All crack presets of ``data/cracks.toml`` by name (I-IX first); a new dict of the frozen
+    presets, read from the shipped file once per process."""
+    return dict(_presets())
+
+
+@functools.lru_cache(maxsize=1)
+def _presets() -> dict[str, Crack]:
     out = {}
     for name, d in _load_toml().items():
         out[name] = Crack(
