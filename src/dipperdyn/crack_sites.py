@@ -162,7 +162,9 @@ def site_stress_history(result, crack, radius: float | None = None, opening: str
             break
     # Unit-case stresses at the selected points (n_sel, 6, n_units), linearized through the
     # thickness component by component: value at the centre and outer-fibre bending part.
-    S = dm.S[cells].reshape(-1, 6, dm.S.shape[-1])[sel]
+    # (the selected rows of dm.S[cells].reshape(-1, 6, n_units), without copying the plate's)
+    rows = np.flatnonzero(sel)
+    S = dm.S[cells[rows // X.shape[1]], rows % X.shape[1]]
     A = np.c_[np.ones_like(zeta), zeta]
     coef, *_ = np.linalg.lstsq(A, S.reshape(len(zeta), -1), rcond=None)
     mem_u = coef[0].reshape(6, -1)

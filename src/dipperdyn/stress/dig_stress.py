@@ -318,14 +318,17 @@ class DipperStressModel:
     # ---------------------------------------------------------------------------------------
     def stress_steps(self, C: np.ndarray, chunk: int = 8):
         """Yield (step index block, von Mises max over quadrature points per cell (k, n_cells))."""
-        from .solve_static import von_mises
+        vm = self.cell_von_mises(C)
+        for a in range(0, C.shape[0], chunk):
+            yield a, vm[a: a + chunk]
 
-        S = self.S
-        n = C.shape[0]
-        for a in range(0, n, chunk):
-            Cb = C[a: a + chunk]
-            s = np.einsum("cqvu,ku->kcqv", S, Cb, optimize=True)
-            yield a, von_mises(s).max(axis=2)
+    def cell_von_mises(self, C: np.ndarray, progress: bool = False) -> np.ndarray:
+        """(n_steps, n_cells) [Pa] largest quadrature-point von Mises stress of every cell for
+        each row of unit-case multipliers ``C`` (n_steps, n_units)
+        (:func:`~dipperdyn.stress.superposition.cell_von_mises`)."""
+        from .superposition import cell_von_mises
+
+        return cell_von_mises(self.S, C, progress=progress)
 
     def history(self, cycle, steps=None, progress: bool | None = None) -> "DigStressResult":
         """Stress history of a dig cycle by superposition (see :func:`dig_stress`)."""
@@ -342,23 +345,12 @@ class DipperStressModel:
         arg_cell = np.zeros((len(steps), len(comps)), dtype=np.int64)
         # distributions: per-cell von Mises over all steps (percentiles of cells x steps)
         samples = {c: [] for c in comps}
-        it = self.stress_steps(C)
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=len(steps), desc="superposing steps", unit="step")
-        for a, vm in it:
-            k = vm.shape[0]
-            for j, c in enumerate(comps):
-                sub = vm[:, groups[c]]
-                hist[a: a + k, j] = sub.max(1)
-                arg_cell[a: a + k, j] = groups[c][sub.argmax(1)]
-                samples[c].append(sub.astype(np.float32))
-            if bar is not None:
-                bar.update(k)
-        if bar is not None:
-            bar.close()
+        vm = self.cell_von_mises(C, progress=progress)
+        for j, c in enumerate(comps):
+            sub = vm[:, groups[c]]
+            hist[:, j] = sub.max(1)
+            arg_cell[:, j] = groups[c][sub.argmax(1)]
+            samples[c].append(sub.astype(np.float32))
         pct = {}
         for c in comps:
             allv = np.concatenate(samples[c], axis=0).ravel()

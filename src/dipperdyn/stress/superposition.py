@@ -1,0 +1,70 @@
+"""Stress of many dig instants at once by superposition of the unit-case stresses.
+
+Every quadrature-point stress of the dipper is a linear combination of the unit cases'
+stresses, ``s(step) = S @ c(step)``; what the stress history needs of it is the largest von
+Mises stress of every cell at every step (:func:`cell_von_mises`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["CELL_BLOCK", "cell_von_mises"]
+
+CELL_BLOCK = 16
+"""Cells per block in :func:`cell_von_mises`: 16 order-2 hexahedra x 27 points x 6 components
+x 61 steps (0.6 MB) stay in the processor cache. Measured on the 0.12 m mesh (12 636 cells),
+61 steps, one core: 1.2 s of processor time against 2.3 s for the former 8 steps at a time
+over every cell (whose 131 MB blocks went through main memory several times)."""
+
+
+def cell_von_mises(S: np.ndarray, C: np.ndarray, progress: bool = False) -> np.ndarray:
+    """(n_steps, n_cells) [Pa] largest quadrature-point von Mises stress of every cell.
+
+    Args:
+        S: (n_cells, n_qp, 6, n_units) [Pa per unit coefficient] unit-case Voigt stresses
+            (xx, yy, zz, xy, xz, yz) at the quadrature points.
+        C: (n_steps, n_units) unit-case multipliers of the steps.
+        progress: a tqdm bar over the cells.
+
+    The cells are taken in blocks of :data:`CELL_BLOCK` with every step at once (one matrix
+    product per block); von Mises is formed in place with the arithmetic of
+    :func:`~dipperdyn.stress.postprocess.von_mises` term by term, and the square root is taken
+    after the maximum over the quadrature points (monotone and correctly rounded), so the
+    values equal ``von_mises(einsum("cqvu,ku->kcqv", S, C)).max(axis=2)`` bit for bit
+    (tests/stress/test_superposition.py).
+    """
+    S = np.asarray(S)
+    nc, nq, nv, nu = S.shape
+    C = np.atleast_2d(np.asarray(C, float))
+    k = C.shape[0]
+    CT = np.ascontiguousarray(C.T)
+    out = np.empty((k, nc))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=nc, desc="superposing steps", unit="cell")
+    for a in range(0, nc, CELL_BLOCK):
+        Sb = S[a: a + CELL_BLOCK]
+        m = Sb.shape[0]
+        s = (Sb.reshape(-1, nu) @ CT).reshape(m, nq, nv, k)
+        xx, yy, zz, xy, xz, yz = (s[:, :, i, :] for i in range(6))
+        d = xx - yy
+        vm = d * d
+        d = yy - zz
+        vm += d * d
+        d = zz - xx
+        vm += d * d
+        vm *= 0.5
+        sh = xy * xy
+        sh += xz * xz
+        sh += yz * yz
+        sh *= 3.0
+        vm += sh
+        out[:, a: a + m] = np.sqrt(vm.max(axis=1)).T
+        if bar is not None:
+            bar.update(m)
+    if bar is not None:
+        bar.close()
+    return out
