@@ -1,27 +1,31 @@
 """Benchmark of the mesh and unit-field cache: ``dipperdyn report`` cold and warm and
-``dipperdyn experiments all`` warm, against the code before the cache (a baseline source tree
-exported from git) measured in the same run. Writes docs/benchmarks/cache.md.
+``dipperdyn experiments all`` warm, against today's code path without the cache
+(``DIPPERDYN_NO_CACHE=1``, as ``--no-cache``) measured in the same run. Writes
+docs/benchmarks/cache.md.
 
-Run: /work/bin/py benchmarks/bench_cache.py [--baseline-rev REV] [--mesh-size 0.12]
-     [--skip-experiments]
+Run: nice /work/bin/py benchmarks/bench_cache.py [--mesh-size 0.12] [--skip-experiments]
+     [--baseline-timeout 1200]
 
 Every command runs in its own process (``python -c 'from dipperdyn.cli import main ...'``) with
-``PYTHONPATH`` set to the source tree under test and ``DIPPERDYN_CACHE_DIR`` set to a fresh
-directory, so "cold" means an empty cache and "warm" means the entries written by the cold run.
-The stress CSVs of every report run are compared with the baseline's.
+this source tree first on ``PYTHONPATH`` and ``DIPPERDYN_CACHE_DIR`` a fresh directory, so
+"cold" means an empty cache and "warm" means the entries written by the cold run. Beside the
+wall-clock seconds the page records the processor seconds of each command (its process and
+children, user + system) and the load average before and after it: on a shared machine the
+wall clock measures the other jobs as much as the code. The stress CSVs of the cached reports
+are compared with the uncached one.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime as _dt
 import os
 import platform
+import resource
 import subprocess
 import sys
-import tarfile
 import tempfile
 import time
-from io import BytesIO
 from pathlib import Path
 
 import numpy as np
@@ -29,33 +33,43 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _export(rev: str, dest: Path) -> Path:
-    """``src/`` of git revision ``rev`` into ``dest`` (read-only use of the repository)."""
-    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "src"], check=True,
-                          capture_output=True).stdout
-    with tarfile.open(fileobj=BytesIO(data)) as tf:
-        tf.extractall(dest, filter="data")
-    return dest / "src"
+def _cpu_children() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
-def _run(src: Path, cache: Path, argv: list[str], log: Path) -> float:
-    env = dict(os.environ, PYTHONPATH=str(src), DIPPERDYN_CACHE_DIR=str(cache))
+def _run(cache: Path | None, argv: list[str], log: Path, timeout: float | None = None) -> dict:
+    """Run one CLI command; {wall, cpu, load_before, load_after, done} (wall [s], cpu [s])."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
     env.pop("DIPPERDYN_NO_CACHE", None)
+    if cache is None:
+        env["DIPPERDYN_NO_CACHE"] = "1"
+    else:
+        env["DIPPERDYN_CACHE_DIR"] = str(cache)
     code = "import sys; from dipperdyn.cli import main; sys.exit(main())"
-    t0 = time.perf_counter()
+    load0 = os.getloadavg()[0]
+    c0, t0 = _cpu_children(), time.perf_counter()
+    done = True
     with open(log, "w", encoding="utf-8") as fh:
-        rc = subprocess.run([sys.executable, "-c", code, *argv], env=env, stdout=fh,
-                            stderr=subprocess.STDOUT).returncode
-    dt = time.perf_counter() - t0
+        p = subprocess.Popen([sys.executable, "-c", code, *argv], env=env, stdout=fh,
+                             stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            rc = p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, 15)  # the command and its workers (its own session)
+            p.wait()
+            rc, done = 0, False
+    out = {"wall": time.perf_counter() - t0, "cpu": _cpu_children() - c0, "load_before": load0,
+           "load_after": os.getloadavg()[0], "done": done}
     if rc != 0:
         raise SystemExit(f"{' '.join(argv)} failed (exit {rc}); see {log}")
-    return dt
+    return out
 
 
 def _max_rel_diff(a: Path, b: Path) -> float:
     import pandas as pd
 
-    x, y = pd.read_csv(a), pd.read_csv(b)
+    x, y = pd.read_csv(a, comment="#"), pd.read_csv(b, comment="#")
     num = x.select_dtypes("number").columns
     xa, ya = x[num].to_numpy(float), y[num].to_numpy(float)
     scale = np.maximum(np.abs(xa), 1e-300)
@@ -63,122 +77,95 @@ def _max_rel_diff(a: Path, b: Path) -> float:
     return float(np.max(np.abs(xa - ya)[ok] / scale[ok])) if ok.any() else 0.0
 
 
+def _fmt(r: dict | None, key: str) -> str:
+    if r is None:
+        return "not run"
+    v = f"{r[key]:.1f}"
+    return v if r["done"] else f"> {v} (stopped)"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
-    ap.add_argument("--baseline-rev", default=None,
-                    help="git revision of the code before the cache (default: merge-base with main)")
     ap.add_argument("--mesh-size", type=float, default=0.12)
     ap.add_argument("--skip-experiments", action="store_true")
-    ap.add_argument("--skip-static", action="store_true",
-                    help="do not time StaticModel construction separately")
+    ap.add_argument("--baseline-timeout", type=float, default=1200.0,
+                    help="stop the uncached `experiments all` after this many seconds [s]")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks" / "cache.md")
     args = ap.parse_args(argv)
 
-    rev = args.baseline_rev or subprocess.run(
-        ["git", "-C", str(ROOT), "merge-base", "HEAD", "main"], check=True, capture_output=True,
-        text=True).stdout.strip()
     head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], check=True,
                           capture_output=True, text=True).stdout.strip()
     work = Path(tempfile.mkdtemp(prefix="bench-cache-"))
     print(f"work directory {work}", flush=True)
-    base_src = _export(rev, work / "baseline")
-    new_src = ROOT / "src"
     cache = work / "cache"
     ms = ["--mesh-size", str(args.mesh_size)]
-    t = {}
-    print("StaticModel set-up + assembly, baseline and this code ...", flush=True)
-    sm_code = ("import time, dipperdyn, sys\n"
-               "from dipperdyn.stress.geometry import load_dipper_geometry\n"
-               "from dipperdyn.stress.mesh import mesh_dipper\n"
-               "from dipperdyn.stress.solve_static import StaticModel\n"
-               "g = load_dipper_geometry(params=dipperdyn.Shovel.from_preset().params)\n"
-               f"dm = mesh_dipper(g, size={args.mesh_size})\n"
-               "t0 = time.perf_counter()\n"
-               "m = StaticModel(dm.mesh, 230e9, 0.3, {'handle_mount_face': 'xyz'}, solver='direct')\n"
-               "print(time.perf_counter() - t0, m.timings['setup'], m.timings['assemble'])\n")
-    static = {}
-    for label, src in () if args.skip_static else (("base", base_src), ("new", new_src)):
-        env = dict(os.environ, PYTHONPATH=str(src), DIPPERDYN_NO_CACHE="1")
-        t0 = time.perf_counter()
-        out = subprocess.run([sys.executable, "-c", sm_code], env=env, check=True,
-                             capture_output=True, text=True).stdout.split()
-        static[label] = (time.perf_counter() - t0, *(float(v) for v in out[-3:]))
-    print("baseline report ...", flush=True)
-    t["report_base"] = _run(base_src, work / "cache-unused", ["report", *ms, "--quiet", "--out",
-                            str(work / "r_base")], work / "r_base.log")
-    print("report cold ...", flush=True)
-    t["report_cold"] = _run(new_src, cache, ["report", *ms, "--quiet", "--out",
-                            str(work / "r_cold")], work / "r_cold.log")
-    print("report warm ...", flush=True)
-    t["report_warm"] = _run(new_src, cache, ["report", *ms, "--quiet", "--out",
-                            str(work / "r_warm")], work / "r_warm.log")
+    date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    t: dict[str, dict] = {}
+    for key, c, what in (("report_base", None, "r_base"), ("report_cold", cache, "r_cold"),
+                         ("report_warm", cache, "r_warm")):
+        print(f"{key} ...", flush=True)
+        t[key] = _run(c, ["report", *ms, "--quiet", "--out", str(work / what)], work / f"{what}.log")
     diffs = {}
-    for f in ("stress_summary.csv", "stress_history.csv"):
-        diffs[f] = (_max_rel_diff(work / "r_base" / "stress" / f, work / "r_cold" / "stress" / f),
-                    (work / "r_cold" / "stress" / f).read_bytes()
-                    == (work / "r_warm" / "stress" / f).read_bytes())
+    for f in ("stress_summary.csv", "stress_history.csv", "reactions.csv", "hotspots.csv"):
+        base, cold, warm = (work / d / "stress" / f for d in ("r_base", "r_cold", "r_warm"))
+        diffs[f] = (_max_rel_diff(base, cold), cold.read_bytes() == warm.read_bytes())
     if not args.skip_experiments:
-        print("baseline experiments all ...", flush=True)
-        t["exp_base"] = _run(base_src, work / "cache-unused", ["experiments", "all", *ms,
-                             "--quiet", "--out", str(work / "e_base")], work / "e_base.log")
-        print("experiments all warm ...", flush=True)
-        t["exp_warm"] = _run(new_src, cache, ["experiments", "all", *ms, "--quiet", "--out",
-                             str(work / "e_warm")], work / "e_warm.log")
+        print("exp_base ...", flush=True)
+        t["exp_base"] = _run(None, ["experiments", "all", *ms, "--quiet", "--out", str(work / "e_base")],
+                             work / "e_base.log", timeout=args.baseline_timeout)
+        print("exp_warm ...", flush=True)
+        t["exp_warm"] = _run(cache, ["experiments", "all", *ms, "--quiet", "--out", str(work / "e_warm")],
+                             work / "e_warm.log")
     size = sum(p.stat().st_size for p in cache.rglob("*") if p.is_file())
 
     def row(name, key, base_key, goal):
-        if key not in t:
-            return None
-        return (f"| {name} | {t[base_key]:.1f} | {t[key]:.1f} | {t[key] / t[base_key]:.2f} | "
-                f"{goal} |")
+        r, b = t.get(key), t.get(base_key)
+        if r is None:
+            return f"| {name} | {_fmt(b, 'wall')} | not run | | {goal} | |"
+        ratio = f"{r['wall'] / b['wall']:.2f}" if b is not None and b["done"] else (
+            f"< {r['wall'] / b['wall']:.2f}" if b is not None else "")
+        return (f"| {name} | {_fmt(b, 'wall')} | {_fmt(r, 'wall')} | {ratio} | {goal} | "
+                f"{_fmt(b, 'cpu')} / {_fmt(r, 'cpu')} | {b['load_before'] if b else float('nan'):.1f}-"
+                f"{r['load_after']:.1f} |")
 
-    rows = [r for r in (
-        row("`report` cold (empty cache)", "report_cold", "report_base", "no slower than today"),
-        row("`report` warm", "report_warm", "report_base", "< 10 s"),
-        row("`experiments all` warm", "exp_warm", "exp_base", "< 45 s"),
-    ) if r]
     lines = [
         "# Benchmark: mesh and unit-field cache",
         "",
-        f"Machine: {platform.machine()}, {os.cpu_count()} cores shared with other jobs; Python "
-        f"{platform.python_version()}. Mesh size {args.mesh_size} m (the default dipper mesh). "
-        f"Baseline: the code before the cache (`{rev[:7]}`), this code: `{head}`, both run in "
-        "this benchmark, one after the other, each command in its own process.",
+        f"Run {date}. Machine: {platform.machine()}, {os.cpu_count()} cores shared with other jobs; "
+        f"Python {platform.python_version()}. Mesh size {args.mesh_size} m (the default dipper mesh). "
+        f"Code `{head}`; baseline: the same code without the cache (`DIPPERDYN_NO_CACHE=1`, as "
+        "`--no-cache`), each command in its own process, one after the other, in this run.",
         "",
-        "| run | baseline [s] | this code [s] | ratio | goal |",
-        "| --- | --- | --- | --- | --- |",
-        *rows,
+        "| run | no cache [s] | cache [s] | ratio | goal | processor s (no cache / cache) | load average |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+        row("`report` cold (empty cache)", "report_cold", "report_base", "no slower than without"),
+        row("`report` warm", "report_warm", "report_base", "< 10 s"),
+        row("`experiments all` warm", "exp_warm", "exp_base", "< 45 s"),
         "",
-        *([] if not static else [
-            "Cold path, `StaticModel` construction on the same mesh (process start to model, "
-            "and inside it SfePy set-up and stiffness assembly), same run:",
-            "",
-            "| | baseline [s] | this code [s] | ratio |",
-            "| --- | --- | --- | --- |",
-            *[f"| {name} | {static['base'][k]:.1f} | {static['new'][k]:.1f} | "
-              f"{static['new'][k] / static['base'][k]:.2f} |"
-              for k, name in ((0, "whole process (imports, mesh, model)"), (1, "constructor"),
-                              (2, "of which set-up"), (3, "of which assembly"))],
-            ""]),
+        "Processor seconds: user + system of the command and its child processes (Dask workers, "
+        "the report's second figure process). Load average: the one-minute load before the "
+        "uncached run and after the cached one.",
+        "",
         f"Cache after the runs: {size / 1e6:.0f} MB (one mesh and one unit-field entry, shared by "
         "`report` and every stress point of `experiments all`).",
         "",
-        "Stress CSVs of `report` (cold through the cache) against the baseline, largest relative "
-        "difference, and cold against warm byte for byte:",
+        "Stress CSVs of the cached `report` against the uncached one (largest relative "
+        "difference), and warm against cold byte for byte:",
         "",
-        *[f"- `{f}`: {d:.1e} against the baseline; warm identical to cold: {same}"
+        *[f"- `{f}`: {d:.1e} against the uncached run; warm identical to cold: {same}"
           for f, (d, same) in diffs.items()],
         "",
-        "The baseline and the cold run are independent PARDISO solves: they agree to its "
+        "The uncached and the cold run are independent PARDISO solves: they agree to its "
         "run-to-run round-off (about 1e-9 relative on the thin plates, cond(K) ~ 1e9) before the "
         "CSVs round to 6 significant digits. A warm run reads the very arrays the cold run "
         "computed: its CSVs are byte-identical.",
         "",
-        "Reproduce: `/work/bin/py benchmarks/bench_cache.py`.",
+        "Reproduce: `nice /work/bin/py benchmarks/bench_cache.py` (it rewrites this page).",
         "",
     ]
     args.out.write_text("\n".join(lines), encoding="utf-8")
     print("\n".join(lines))
+    print({k: v for k, v in t.items()})
 
 
 if __name__ == "__main__":

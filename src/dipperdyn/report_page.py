@@ -1,4 +1,11 @@
-"""A self-contained HTML page (figures embedded as base64 PNG) for the report commands."""
+"""A self-contained HTML page (figures embedded as base64 PNG) for the report commands.
+
+Figures are drawn either at once (:meth:`Page.save_figure`, :meth:`Page.figure`) or queued
+(:meth:`Page.plot`: a function that writes the PNG) and drawn when the page is written, split
+over two processes where the system can fork (:func:`draw_figures`): the figures are independent
+and matplotlib's drawing is single-threaded, so a report's ten figures take about half the time
+on two cores. The PNGs are the same whichever process draws them.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +15,86 @@ import math
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
-__all__ = ["Page"]
+__all__ = ["Page", "FigureJob", "draw_figures"]
+
+
+class FigureJob:
+    """A queued figure: ``draw(path)`` writes the PNG ``path``; ``cost`` is its relative drawing
+    time, used only to share the figures between the processes."""
+
+    def __init__(self, draw: Callable[[Path], Any], path: Path, cost: float = 1.0):
+        self.draw, self.path, self.cost = draw, Path(path), float(cost)
+
+
+def _share(jobs: list[FigureJob], n: int) -> list[list[FigureJob]]:
+    """Longest job first onto the least loaded of ``n`` lists."""
+    lists: list[list[FigureJob]] = [[] for _ in range(n)]
+    load = [0.0] * n
+    for j in sorted(jobs, key=lambda j: -j.cost):
+        k = load.index(min(load))
+        lists[k].append(j)
+        load[k] += j.cost
+    return lists
+
+
+def figure_processes() -> int:
+    """Processes that draw a page's queued figures: 2 where ``os.fork`` exists and at least two
+    cores are available to this process, else 1; ``DIPPERDYN_FIGURE_PROCESSES=1`` forces one."""
+    env = os.environ.get("DIPPERDYN_FIGURE_PROCESSES", "").strip()
+    if env == "1" or not hasattr(os, "fork"):
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return 2 if cores >= 2 else 1
+
+
+def _fork_drawing(jobs: list[FigureJob]) -> int:
+    """Fork a child that draws ``jobs`` and exits (0: all drawn); returns its pid."""
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: draw, then leave without running the parent's exit handlers
+        code = 0
+        try:
+            for j in jobs:
+                j.draw(j.path)
+        except BaseException:  # noqa: BLE001 - reported by the parent, which draws it again
+            code = 1
+        finally:
+            os._exit(code)
+    return pid
+
+
+def _join(pid: int, jobs: list[FigureJob]) -> None:
+    """Wait for the child ``pid``; draw here whatever it did not (so its errors raise here)."""
+    _, status = os.waitpid(pid, 0)
+    if status != 0 or not all(j.path.is_file() for j in jobs):
+        for j in jobs:
+            j.draw(j.path)
+
+
+def draw_figures(jobs: list[FigureJob], processes: int | None = None) -> None:
+    """Draw every job; with 2 processes a forked child draws about half of them (by cost) while
+    this process draws the rest. The child only writes its PNG files; if it fails or a file is
+    missing, its figures are drawn again here, so an error is raised in this process as usual."""
+    processes = figure_processes() if processes is None else int(processes)
+    if processes < 2 or len(jobs) < 2:
+        for j in jobs:
+            j.draw(j.path)
+        return
+    mine, theirs = _share(jobs, 2)
+    pid = _fork_drawing(theirs)
+    try:
+        for j in mine:
+            j.draw(j.path)
+    finally:
+        _join(pid, theirs)
 
 
 class Page:
@@ -22,9 +106,11 @@ class Page:
         self.out = out
         self.fig_dir = out / "figures"
         self.fig_dir.mkdir(parents=True, exist_ok=True)
-        self.parts: list[str] = []
+        self.parts: list[str | tuple[Path, str]] = []
         self.sections: list[str] = []
         self.figures: list[Path] = []
+        self.jobs: list[FigureJob] = []
+        self._background: list[tuple[int, list[FigureJob]]] = []
 
     def section(self, title: str) -> None:
         self.parts.append(f'<h2 id="s{len(self.sections)}">{html.escape(title)}</h2>')
@@ -34,13 +120,25 @@ class Page:
         self.parts.append(f"<p>{text}</p>")
 
     def figure(self, path: Path, caption: str) -> None:
+        """Embed the PNG ``path`` (read when the page is written)."""
         path = Path(path)
         self.figures.append(path)
+        self.parts.append((path, caption))
+
+    def plot(self, draw: Callable[[Path], Any], name: str | Path, caption: str,
+             cost: float = 1.0) -> Path:
+        """Queue a figure: ``draw(path)`` writes the PNG ``figures/<name>`` (or ``name`` if it
+        is a path) when the page is written (:func:`draw_figures`); embedded here."""
+        path = Path(name) if isinstance(name, Path) else self.fig_dir / name
+        self.jobs.append(FigureJob(draw, path, cost))
+        self.figure(path, caption)
+        return path
+
+    @staticmethod
+    def _figure_html(path: Path, caption: str) -> str:
         data = base64.b64encode(path.read_bytes()).decode("ascii")
-        self.parts.append(
-            f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}"/>'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-        )
+        return (f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}"/>'
+                f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
     def save_figure(self, fig, name: str, caption: str) -> Path:
         """Save a matplotlib figure as ``figures/<name>`` (PNG), close it and embed it."""
@@ -65,7 +163,28 @@ class Page:
         body = "".join("<tr>" + "".join(f"<td>{fmt(c)}</td>" for c in r) + "</tr>" for r in rows)
         self.parts.append(f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>')
 
+    def draw(self, processes: int | None = None) -> None:
+        """Draw the queued figures now (:func:`draw_figures`) and wait for those drawn in the
+        background."""
+        jobs, self.jobs = self.jobs, []
+        try:
+            draw_figures(jobs, processes)
+        finally:
+            background, self._background = self._background, []
+            for pid, done in background:
+                _join(pid, done)
+
+    def draw_in_background(self) -> None:
+        """Start drawing the figures queued so far in a forked process while this one goes on
+        (computing the next sections); :meth:`write` waits for it. Where only one process is
+        used (:func:`figure_processes`), they are drawn when the page is written."""
+        if figure_processes() < 2 or not self.jobs:
+            return
+        jobs, self.jobs = self.jobs, []
+        self._background.append((_fork_drawing(jobs), jobs))
+
     def write(self, title: str) -> Path:
+        self.draw()
         toc = "".join(
             f'<li><a href="#s{i}">{html.escape(t)}</a></li>' for i, t in enumerate(self.sections)
         )
@@ -78,7 +197,7 @@ class Page:
         doc = (
             f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
             f"<style>{css}</style></head><body><h1>{html.escape(title)}</h1><ol>{toc}</ol>"
-            + "".join(self.parts)
+            + "".join(p if isinstance(p, str) else self._figure_html(*p) for p in self.parts)
             + "</body></html>"
         )
         path = self.out / "index.html"

@@ -45,6 +45,31 @@ DISS = {
 }
 
 
+# Figures are queued on the page (Page.plot) and drawn when it is written, possibly in a second
+# process; each draws with matplotlib imported there. The costs given to Page.plot are the
+# relative drawing times of the default report's figures (profile, docs/benchmarks/cache.md).
+def _plots():
+    from . import plots
+
+    return plots
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path) -> None:
+    """As :meth:`~dipperdyn.report_page.Page.save_figure`: tight layout, 110 dpi, closed."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _pyplot().close(fig)
+
+
 def inputs_section(page, shovel, mat, c0: float, model: str) -> None:
     p = shovel.params
     page.section("Machine and material inputs")
@@ -66,20 +91,19 @@ def inputs_section(page, shovel, mat, c0: float, model: str) -> None:
 
 def dig_sections(page, comps, shovel, res, out) -> None:
     """Trajectory, digging forces, hoist torque and crowd force of the chain's dig."""
-    from . import plots
-
     page.section("Trajectory and joint motions")
-    page.figure(plots.plot_kinematics(shovel, res.trajectory, res.joints, page.fig_dir / "kinematics.png"),
-                "Dig trajectory over the bench (front end drawn at five instants); saddle angle and handle extension.")
+    page.plot(lambda p: _plots().plot_kinematics(shovel, res.trajectory, res.joints, p), "kinematics.png",
+              "Dig trajectory over the bench (front end drawn at five instants); saddle angle and handle extension.",
+              cost=3.3)
     cycle = res.cycle
     cycle.to_csv(out / "dig_cycle.csv")
     summ = cycle.summary()
     page.section("Digging forces")
-    page.figure(plots.plot_forces(cycle, page.fig_dir / "forces.png"),
-                "Cutting resistance and its components on the dipper; payload and dipper weights.")
+    page.plot(lambda p: _plots().plot_forces(cycle, p), "forces.png",
+              "Cutting resistance and its components on the dipper; payload and dipper weights.", cost=2.8)
     page.section("Hoist torque and crowd force")
-    page.figure(plots.plot_hoist_crowd(cycle, page.fig_dir / "hoist_crowd.png"),
-                "Joint efforts from Pinocchio RNEA with the digging loads as external forces.")
+    page.plot(lambda p: _plots().plot_hoist_crowd(cycle, p), "hoist_crowd.png",
+              "Joint efforts from Pinocchio RNEA with the digging loads as external forces.", cost=1.8)
     page.table(["result", "value", "unit"], [
         ["peak hoist torque", summ["hoist_torque_peak"] / 1e6, "MN·m"],
         ["time of peak hoist torque", summ["hoist_torque_peak_time"], "s"],
@@ -106,10 +130,11 @@ def dig_sections(page, comps, shovel, res, out) -> None:
 def stress_sections(page, comps, res, out) -> None:
     """Dipper stress at peak (picture + VTU), per-component distributions and history, and the
     linearized stress at the crack site."""
-    import matplotlib.pyplot as plt
-
     sr = res.stress
-    paths = sr.write(out / "stress", plots=True, title=f"{res.machine}, {res.material}:")
+    title = f"{res.machine}, {res.material}:"
+    paths = sr.write(out / "stress", plots=False, title=title)
+    paths["contour"] = out / "stress" / "dipper_peak_von_mises.png"
+    paths["history_png"] = out / "stress" / "stress_history.png"
     page.section("Dipper stress at peak")
     peak, tpk = sr.peak("dipper")
     page.p(
@@ -118,7 +143,9 @@ def stress_sections(page, comps, res, out) -> None:
         f"Peak von Mises {peak / 1e6:.0f} MPa at t = {tpk:.2f} s (yield {sr.yield_strength / 1e6:.0f} MPa). "
         f"ParaView file: <code>stress/dipper_peak.vtu</code>."
     )
-    page.figure(paths["contour"], "Von Mises stress on the dipper at the peak instant (like Diss. Figures 5.17, 7.3, 7.4).")
+    vmax = sr.model.peak_fields(sr.coefficients[sr.peak_step])[2]
+    page.plot(lambda p: sr.plot_contour(p, title, vmax), paths["contour"],
+              "Von Mises stress on the dipper at the peak instant (like Diss. Figures 5.17, 7.3, 7.4).", cost=3.9)
     page.section("Stress per component")
     rows = sr.summary_rows()
     page.table(["component", "max von Mises [MPa]", "time of max [s]", "p25 [MPa]", "p50 [MPa]", "p75 [MPa]", "max/yield",
@@ -136,15 +163,21 @@ def stress_sections(page, comps, res, out) -> None:
         q1, med, q3 = r["p25_mpa"], r["p50_mpa"], r["p75_mpa"]
         stats.append({"label": r["component"], "q1": q1, "med": med, "q3": q3,
                       "whislo": max(q1 - 1.5 * (q3 - q1), 0.0), "whishi": r["max_von_mises_mpa"], "fliers": []})
-    fig, ax = plt.subplots(figsize=(10, 4.2))
-    ax.bxp(stats, showfliers=False)
-    ax.axhline(sr.yield_strength / 1e6, color="C3", ls="--", lw=1, label="yield")
-    ax.set_ylabel("von Mises [MPa]")
-    ax.set_title("per-cell peak von Mises over the dig: box p25-p75, line median, upper whisker max")
-    ax.tick_params(axis="x", rotation=20)
-    ax.legend()
-    page.save_figure(fig, "stress_components.png", "Stress distributions per component (like Diss. Figures 7.6-7.9).")
-    page.figure(paths["history_png"], "Maximum von Mises stress per component through the dig (like Diss. Figure 7.5).")
+
+    def boxes(path):
+        fig, ax = _pyplot().subplots(figsize=(10, 4.2))
+        ax.bxp(stats, showfliers=False)
+        ax.axhline(sr.yield_strength / 1e6, color="C3", ls="--", lw=1, label="yield")
+        ax.set_ylabel("von Mises [MPa]")
+        ax.set_title("per-cell peak von Mises over the dig: box p25-p75, line median, upper whisker max")
+        ax.tick_params(axis="x", rotation=20)
+        ax.legend()
+        _save(fig, path)
+
+    page.plot(boxes, "stress_components.png", "Stress distributions per component (like Diss. Figures 7.6-7.9).",
+              cost=1.7)
+    page.plot(lambda p: sr.plot_history(p, title), paths["history_png"],
+              "Maximum von Mises stress per component through the dig (like Diss. Figure 7.5).", cost=1.7)
     comp = {r["component"]: r["max_von_mises_mpa"] for r in rows}
     side = max(comp.get("side_wall_left", 0.0), comp.get("side_wall_right", 0.0))
     comps.append(Comparison("max von Mises, whole dipper", DISS["max_stress_range_MPa"][0], comp["dipper"], "MPa",
@@ -168,8 +201,6 @@ def stress_sections(page, comps, res, out) -> None:
 
 
 def _submodel_paragraph(page, res) -> None:
-    import matplotlib.pyplot as plt
-
     s, cr = res.submodel, res.crack
     if s is None:
         return
@@ -185,15 +216,19 @@ def _submodel_paragraph(page, res) -> None:
         f"Newman-Raju with the linearized range gives {nr / 1e6:.3f} MPa√m "
         f"({100 * (s.delta_k_deepest / nr - 1):+.1f} %). Domain spread {100 * s.at_max.domain_spread:.2f} %."
     )
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    deg = np.rad2deg(s.at_max.phi)
-    ax.plot(deg, s.at_max.K_I / 1e6, "o-", label=f"K_I at {s.t_max:.2f} s (most tensile)")
-    ax.plot(deg, s.at_min.K_I / 1e6, "s-", label=f"K_I at {s.t_min:.2f} s (least tensile)")
-    ax.axhline(nr / 1e6, color="C3", ls="--", lw=1, label="Newman-Raju ΔK, deepest point")
-    ax.set_xlabel("parametric angle φ [deg] (90 = deepest point)")
-    ax.set_ylabel("K_I [MPa√m]")
-    ax.legend(fontsize=8)
-    page.save_figure(fig, "submodel_k.png", f"K_I along the front of crack {html.escape(cr.name)} from the FE submodels.")
+
+    def front(path):
+        fig, ax = _pyplot().subplots(figsize=(7, 3.6))
+        deg = np.rad2deg(s.at_max.phi)
+        ax.plot(deg, s.at_max.K_I / 1e6, "o-", label=f"K_I at {s.t_max:.2f} s (most tensile)")
+        ax.plot(deg, s.at_min.K_I / 1e6, "s-", label=f"K_I at {s.t_min:.2f} s (least tensile)")
+        ax.axhline(nr / 1e6, color="C3", ls="--", lw=1, label="Newman-Raju ΔK, deepest point")
+        ax.set_xlabel("parametric angle φ [deg] (90 = deepest point)")
+        ax.set_ylabel("K_I [MPa√m]")
+        ax.legend(fontsize=8)
+        _save(fig, path)
+
+    page.plot(front, "submodel_k.png", f"K_I along the front of crack {html.escape(cr.name)} from the FE submodels.")
 
 
 def hotspot_section(page, res, top: int = 8) -> None:
@@ -234,8 +269,6 @@ def hotspot_section(page, res, top: int = 8) -> None:
 
 
 def sif_section(page, res) -> None:
-    import matplotlib.pyplot as plt
-
     cr, st = res.crack, res.site_stress
     page.section(f"Stress intensity factor vs crack length (crack {cr.name})")
     if st is not None:
@@ -248,24 +281,27 @@ def sif_section(page, res) -> None:
         f"{html.escape(cr.orientation)}; semi-elliptical surface crack, SIF source {html.escape(res.sif_source)} "
         f"with {how}."
     )
-    fig, ax = plt.subplots(figsize=(7, 4))
-    if res.sif_surface is not None:
-        ax.plot(res.sif_c * 1e3, res.sif_deepest, label="deepest point (phi = 90°)")
-        ax.plot(res.sif_c * 1e3, res.sif_surface, label="surface point (phi = 0°)")
-    else:
-        ax.plot(res.sif_c * 1e3, res.sif_deepest, label=res.sif_source)
-    ax.set_xlabel("crack length c [mm]")
-    ax.set_ylabel("ΔK [MPa·√m]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    ax.set_title(f"SIF range, crack {cr.name}")
-    page.save_figure(fig, "sif.png", "Stress-intensity range along the crack series (like Diss. Figures 7.19-7.21).")
+
+    def sif(path):
+        fig, ax = _pyplot().subplots(figsize=(7, 4))
+        if res.sif_surface is not None:
+            ax.plot(res.sif_c * 1e3, res.sif_deepest, label="deepest point (phi = 90°)")
+            ax.plot(res.sif_c * 1e3, res.sif_surface, label="surface point (phi = 0°)")
+        else:
+            ax.plot(res.sif_c * 1e3, res.sif_deepest, label=res.sif_source)
+        ax.set_xlabel("crack length c [mm]")
+        ax.set_ylabel("ΔK [MPa·√m]")
+        ax.grid(alpha=0.3)
+        ax.legend()
+        ax.set_title(f"SIF range, crack {cr.name}")
+        _save(fig, path)
+
+    page.plot(sif, "sif.png", "Stress-intensity range along the crack series (like Diss. Figures 7.19-7.21).",
+              cost=1.2)
 
 
 def life_sections(page, comps, res) -> None:
     """Crack growth, remaining life and the inspection interval, and the 7.3.3 comparisons."""
-    import matplotlib.pyplot as plt
-
     from .fracture.seed import PRINTED_DAYS
 
     crit = {"given": "given by the user", "K_IC": f"K_max = K_IC = {res.k_ic:g} MPa·√m",
@@ -282,18 +318,23 @@ def life_sections(page, comps, res) -> None:
         f"<code>dipperdyn life</code>)."
     )
     gc = res.growth
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-    axes[0].plot(gc.days, gc.a * 1e3)
-    axes[0].set_xlabel("days")
-    axes[0].set_ylabel("crack length c [mm]")
-    axes[0].set_title("crack growth a(N)")
-    axes[0].grid(alpha=0.3)
-    axes[1].plot(res.remaining_sizes * 1e3, res.remaining_days, "o-")
-    axes[1].set_xlabel("crack length on inspection [mm]")
-    axes[1].set_ylabel("remaining life [days]")
-    axes[1].set_title("remaining life vs initial size")
-    axes[1].grid(alpha=0.3)
-    page.save_figure(fig, "life.png", "Crack-growth curve and remaining life vs crack size on inspection (like Figures 7.22-7.25).")
+
+    def life(path):
+        fig, axes = _pyplot().subplots(1, 2, figsize=(12, 4.2))
+        axes[0].plot(gc.days, gc.a * 1e3)
+        axes[0].set_xlabel("days")
+        axes[0].set_ylabel("crack length c [mm]")
+        axes[0].set_title("crack growth a(N)")
+        axes[0].grid(alpha=0.3)
+        axes[1].plot(res.remaining_sizes * 1e3, res.remaining_days, "o-")
+        axes[1].set_xlabel("crack length on inspection [mm]")
+        axes[1].set_ylabel("remaining life [days]")
+        axes[1].set_title("remaining life vs initial size")
+        axes[1].grid(alpha=0.3)
+        _save(fig, path)
+
+    page.plot(life, "life.png",
+              "Crack-growth curve and remaining life vs crack size on inspection (like Figures 7.22-7.25).", cost=2.0)
     mc = res.monte_carlo
     page.section("Inspection interval recommendation")
     page.p(
@@ -318,7 +359,7 @@ def fatigue_report_section(page, fat) -> None:
     per site (crack sites and the model's hot spots) the equivalent stress range, Miner damage,
     days to initiation and to failure from a detectable crack, the damage shares and the rainflow
     matrix of the most damaged site."""
-    from .fatigue.render import plot_damage_shares, plot_rainflow_matrix
+    from .fatigue import render
 
     o = fat.options
     page.section("Fatigue under the duty")
@@ -336,8 +377,8 @@ def fatigue_report_section(page, fat) -> None:
     rows = [[("" if r[k] is None else r[k]) for k in keys] for r in fat.rows()]
     page.table(["site", "S-N class", "Δσ_eq [MPa]", "damage per day [1/day]", "days to initiation",
                 "days to failure", "days to failure, constant amplitude", "note"], rows)
-    page.figure(plot_damage_shares(fat, page.fig_dir / "fatigue_damage_shares.png"),
-                "Share of each site's damage by material and by phase of the cycle.")
+    page.plot(lambda p: render.plot_damage_shares(fat, p), "fatigue_damage_shares.png",
+              "Share of each site's damage by material and by phase of the cycle.", cost=4.1)
     worst = max(fat.sites, key=lambda s: s.damage_per_day)
-    page.figure(plot_rainflow_matrix(worst, page.fig_dir / "fatigue_rainflow_worst.png"),
-                f"Rainflow range-mean matrix of the most damaged site, {worst.name}.")
+    page.plot(lambda p: render.plot_rainflow_matrix(worst, p), "fatigue_rainflow_worst.png",
+              f"Rainflow range-mean matrix of the most damaged site, {worst.name}.", cost=5.0)

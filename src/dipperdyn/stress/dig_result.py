@@ -152,19 +152,33 @@ class DigStressResult:
         if time_series and self.cell_von_mises is not None:
             paths["pvd"] = self.write_time_series(out)
         if plots:
-            from .plots import plot_dipper_contour, plot_stress_history
-
-            tpk = float(self.t[self.peak_step])
             p = out / "dipper_peak_von_mises.png"
-            plot_dipper_contour(m.points, hexes, vmax, path=p,
-                                title=f"{title} von Mises at t = {tpk:.2f} s (peak)".strip())
+            self.plot_contour(p, title, vmax)
             paths["contour"] = p
             p = out / "stress_history.png"
-            hist = {c: self.max_von_mises[:, j] for j, c in enumerate(self.components)}
-            plot_stress_history(self.t, hist, path=p, yield_strength=self.yield_strength,
-                                title=title or "max von Mises per component")
+            self.plot_history(p, title)
             paths["history_png"] = p
         return paths
+
+    def plot_contour(self, path, title: str = "", vmax=None) -> None:
+        """PNG of the peak instant's von Mises stress on the dipper (``vmax``: the per-cell values
+        of :meth:`~.dig_stress.DipperStressModel.peak_fields`, computed if not given)."""
+        from .plots import plot_dipper_contour
+
+        m = self.model.dm.mesh
+        if vmax is None:
+            vmax = self.model.peak_fields(self.coefficients[self.peak_step])[2]
+        tpk = float(self.t[self.peak_step])
+        plot_dipper_contour(m.points, m.cells[0].data, vmax, path=path,
+                            title=f"{title} von Mises at t = {tpk:.2f} s (peak)".strip())
+
+    def plot_history(self, path, title: str = "") -> None:
+        """PNG of the largest von Mises stress per component through the dig."""
+        from .plots import plot_stress_history
+
+        hist = {c: self.max_von_mises[:, j] for j, c in enumerate(self.components)}
+        plot_stress_history(self.t, hist, path=path, yield_strength=self.yield_strength,
+                            title=title or "max von Mises per component")
 
     def write_time_series(self, out_dir, name: str = "dipper_history") -> "Path":
         """The stress history of the whole dig as a ParaView time series: ``<name>.pvd`` (a VTK

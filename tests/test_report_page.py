@@ -1,0 +1,76 @@
+"""Queued report figures: drawn in two processes they are the same PNGs as in one, and a figure
+that fails in the second process fails in this one as usual."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from dipperdyn.report_page import FigureJob, Page, draw_figures
+
+needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+
+
+def _line(k):
+    def draw(path):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(3, 2))
+        ax.plot([0, 1, 2], [0, k, 2 * k])
+        ax.set_title(f"figure {k}")
+        fig.savefig(path, dpi=60)
+        plt.close(fig)
+    return draw
+
+
+@needs_fork
+def test_two_processes_draw_the_same_pngs(tmp_path: Path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    one.mkdir()
+    two.mkdir()
+    draw_figures([FigureJob(_line(k), one / f"f{k}.png", cost=k) for k in range(1, 5)], processes=1)
+    draw_figures([FigureJob(_line(k), two / f"f{k}.png", cost=k) for k in range(1, 5)], processes=2)
+    for k in range(1, 5):
+        assert (one / f"f{k}.png").read_bytes() == (two / f"f{k}.png").read_bytes()
+
+
+@needs_fork
+def test_a_failing_figure_raises_here(tmp_path: Path):
+    def bad(path):
+        raise ValueError("cannot draw")
+
+    # the costs put the failing figure on the forked side: it is drawn again here and raises
+    jobs = [FigureJob(_line(1), tmp_path / "ok.png", cost=1.0),
+            FigureJob(bad, tmp_path / "bad.png", cost=0.5)]
+    with pytest.raises(ValueError, match="cannot draw"):
+        draw_figures(jobs, processes=2)
+    assert (tmp_path / "ok.png").is_file()
+
+
+def test_page_embeds_queued_figures_in_order(tmp_path: Path):
+    page = Page(tmp_path)
+    page.section("s")
+    page.plot(_line(2), "b.png", "second", cost=2.0)
+    page.plot(_line(1), "a.png", "first", cost=1.0)
+    html = page.write("t").read_text()
+    assert html.count("data:image/png;base64,") == 2
+    assert html.index("second") < html.index("first")
+    assert [p.name for p in page.figures] == ["b.png", "a.png"]
+
+
+@needs_fork
+def test_background_figures_are_waited_for(tmp_path: Path):
+    page = Page(tmp_path)
+    page.plot(_line(1), "a.png", "first")
+    page.plot(_line(2), "b.png", "second")
+    page.draw_in_background()
+    assert page.jobs == []
+    page.plot(_line(3), "c.png", "third")
+    html = page.write("t").read_text()
+    assert html.count("data:image/png;base64,") == 3
+    assert all((tmp_path / "figures" / n).is_file() for n in ("a.png", "b.png", "c.png"))
