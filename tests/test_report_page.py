@@ -68,7 +68,7 @@ def test_background_figures_are_waited_for(tmp_path: Path):
     page = Page(tmp_path)
     page.plot(_line(1), "a.png", "first")
     page.plot(_line(2), "b.png", "second")
-    page.draw_in_background()
+    page.draw_in_background(processes=2)
     assert page.jobs == []
     page.plot(_line(3), "c.png", "third")
     html = page.write("t").read_text()

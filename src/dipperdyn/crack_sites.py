@@ -166,7 +166,10 @@ def site_stress_history(result, crack, radius: float | None = None, opening: str
     rows = np.flatnonzero(sel)
     S = dm.S[cells[rows // X.shape[1]], rows % X.shape[1]]
     A = np.c_[np.ones_like(zeta), zeta]
-    coef, *_ = np.linalg.lstsq(A, S.reshape(len(zeta), -1), rcond=None)
+    from .stress.superposition import one_blas_thread
+
+    with one_blas_thread():  # a small fit: BLAS threads only wait (stress.superposition)
+        coef, *_ = np.linalg.lstsq(A, S.reshape(len(zeta), -1), rcond=None)
     mem_u = coef[0].reshape(6, -1)
     bend_u = coef[1].reshape(6, -1) * thickness / 2
     C = np.asarray(result.coefficients)

@@ -100,39 +100,44 @@ def run_report(
                     n_monte_carlo=n_monte_carlo, p_limit=p_limit, submodel=submodel,
                     hotspots=True, progress=progress)
     timings = {"chain": time.perf_counter() - t0}
-    t0 = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    page = Page(out)
-    comps: list[Comparison] = []
-    R.inputs_section(page, shovel, mat, c0, model)
-    R.dig_sections(page, comps, shovel, res, out)
-    R.stress_sections(page, comps, res, out)
-    # the figures so far are drawn in a second process (where there is one) while this one
-    # assesses the fatigue and renders the rest; the page is the same either way
-    page.draw_in_background()
-    fat = None
-    if fatigue and res.stress is not None:
-        from .fatigue import run_fatigue
+    from .stress.superposition import one_blas_thread
 
-        t1 = time.perf_counter()
-        fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
-                          hot_spots=5, progress=progress).result
-        timings["fatigue"] = time.perf_counter() - t1
-    R.hotspot_section(page, res)
-    if res.hotspots is not None:  # the hot-spot stress history for the fatigue stage
-        res.hotspots.to_dataframe().to_csv(out / "stress" / "hotspots.csv", index=False)
-    R.sif_section(page, res)
-    R.life_sections(page, comps, res)
-    if fat is not None:
-        R.fatigue_report_section(page, fat)
-    res.growth.to_dataframe().to_csv(out / "life.csv", index=False)
-    write_life_json(res, out / "life.json")
-    page.section("Dissertation vs dipperdyn")
-    page.p("Every dipperdyn value below is read from the results computed above for this run.")
-    page.table(["quantity", "dissertation", "dipperdyn", "unit", "dissertation source", "note"],
-               [[c.quantity, c.dissertation, c.dipperdyn, c.unit, c.source, c.note] for c in comps], cls="comparison")
-    pd.DataFrame([c.__dict__ for c in comps]).to_csv(out / "comparison.csv", index=False)
-    index = page.write(f"dipperdyn report: {res.machine}, {res.material}, crack {res.crack.name}")
-    timings["render"] = time.perf_counter() - t0 - timings.get("fatigue", 0.0)
+    # what follows multiplies small arrays (read-outs, fatigue histories, figures): one BLAS
+    # thread is faster there (stress.superposition.one_blas_thread)
+    with one_blas_thread():
+        t0 = time.perf_counter()
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        page = Page(out)
+        comps: list[Comparison] = []
+        R.inputs_section(page, shovel, mat, c0, model)
+        R.dig_sections(page, comps, shovel, res, out)
+        R.stress_sections(page, comps, res, out)
+        # the figures so far are drawn in a second process (where there is one) while this one
+        # assesses the fatigue and renders the rest; the page is the same either way
+        page.draw_in_background()
+        fat = None
+        if fatigue and res.stress is not None:
+            from .fatigue import run_fatigue
+
+            t1 = time.perf_counter()
+            fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
+                              hot_spots=5, progress=progress).result
+            timings["fatigue"] = time.perf_counter() - t1
+        R.hotspot_section(page, res)
+        if res.hotspots is not None:  # the hot-spot stress history for the fatigue stage
+            res.hotspots.to_dataframe().to_csv(out / "stress" / "hotspots.csv", index=False)
+        R.sif_section(page, res)
+        R.life_sections(page, comps, res)
+        if fat is not None:
+            R.fatigue_report_section(page, fat)
+        res.growth.to_dataframe().to_csv(out / "life.csv", index=False)
+        write_life_json(res, out / "life.json")
+        page.section("Dissertation vs dipperdyn")
+        page.p("Every dipperdyn value below is read from the results computed above for this run.")
+        page.table(["quantity", "dissertation", "dipperdyn", "unit", "dissertation source", "note"],
+                   [[c.quantity, c.dissertation, c.dipperdyn, c.unit, c.source, c.note] for c in comps], cls="comparison")
+        pd.DataFrame([c.__dict__ for c in comps]).to_csv(out / "comparison.csv", index=False)
+        index = page.write(f"dipperdyn report: {res.machine}, {res.material}, crack {res.crack.name}")
+        timings["render"] = time.perf_counter() - t0 - timings.get("fatigue", 0.0)
     return ReportResult(index, tuple(page.sections), tuple(page.figures), tuple(comps), timings, res)

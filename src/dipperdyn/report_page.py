@@ -40,16 +40,24 @@ def _share(jobs: list[FigureJob], n: int) -> list[list[FigureJob]]:
 
 
 def figure_processes() -> int:
-    """Processes that draw a page's queued figures: 2 where ``os.fork`` exists and at least two
-    cores are available to this process, else 1; ``DIPPERDYN_FIGURE_PROCESSES=1`` forces one."""
+    """Processes that draw a page's queued figures: 2 where ``os.fork`` exists, at least two
+    cores are available to this process and one of them is idle (one-minute load average at
+    most cores - 1: on a busy machine a second process only adds its own imports), else 1.
+    ``DIPPERDYN_FIGURE_PROCESSES=1`` or ``=2`` decides instead."""
     env = os.environ.get("DIPPERDYN_FIGURE_PROCESSES", "").strip()
-    if env == "1" or not hasattr(os, "fork"):
+    if not hasattr(os, "fork") or env == "1":
         return 1
+    if env == "2":
+        return 2
     try:
         cores = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         cores = os.cpu_count() or 1
-    return 2 if cores >= 2 else 1
+    try:
+        idle = os.getloadavg()[0] <= cores - 1
+    except OSError:
+        idle = True
+    return 2 if cores >= 2 and idle else 1
 
 
 def _fork_drawing(jobs: list[FigureJob]) -> int:
@@ -174,11 +182,12 @@ class Page:
             for pid, done in background:
                 _join(pid, done)
 
-    def draw_in_background(self) -> None:
+    def draw_in_background(self, processes: int | None = None) -> None:
         """Start drawing the figures queued so far in a forked process while this one goes on
         (computing the next sections); :meth:`write` waits for it. Where only one process is
         used (:func:`figure_processes`), they are drawn when the page is written."""
-        if figure_processes() < 2 or not self.jobs:
+        processes = figure_processes() if processes is None else int(processes)
+        if processes < 2 or not self.jobs:
             return
         jobs, self.jobs = self.jobs, []
         self._background.append((_fork_drawing(jobs), jobs))

@@ -7,9 +7,30 @@ Mises stress of every cell at every step (:func:`cell_von_mises`).
 
 from __future__ import annotations
 
+import contextlib
+from typing import Iterator
+
 import numpy as np
 
-__all__ = ["CELL_BLOCK", "cell_von_mises"]
+__all__ = ["CELL_BLOCK", "cell_von_mises", "one_blas_thread"]
+
+
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Run the enclosed NumPy/SciPy calls on one BLAS thread (``threadpoolctl``; nothing if it is
+    missing). The products of the superposition and of the read-outs are small (14 unit cases);
+    on them OpenBLAS's threads wait for each other more than they compute, the more so when
+    the machine is busy: measured on the 0.12 m mesh at load average 8 on 2 cores, the 61-step
+    superposition took 14.8 s of wall clock (5.0 s processor) with the default threads and
+    2.7 s (0.9 s) on one; 40 crack-site fits 2.0 s against 0.2 s. Same results: the block
+    products do not split their sums across threads."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - threadpoolctl comes with the stress extra
+        yield
+        return
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 CELL_BLOCK = 16
 """Cells per block in :func:`cell_von_mises`: 16 order-2 hexahedra x 27 points x 6 components
@@ -45,6 +66,16 @@ def cell_von_mises(S: np.ndarray, C: np.ndarray, progress: bool = False) -> np.n
         from tqdm import tqdm
 
         bar = tqdm(total=nc, desc="superposing steps", unit="cell")
+    with one_blas_thread():
+        _blocks(S, CT, out, bar)
+    if bar is not None:
+        bar.close()
+    return out
+
+
+def _blocks(S: np.ndarray, CT: np.ndarray, out: np.ndarray, bar) -> None:
+    nc, nq, nv, nu = S.shape
+    k = CT.shape[1]
     for a in range(0, nc, CELL_BLOCK):
         Sb = S[a: a + CELL_BLOCK]
         m = Sb.shape[0]
@@ -65,6 +96,3 @@ def cell_von_mises(S: np.ndarray, C: np.ndarray, progress: bool = False) -> np.n
         out[:, a: a + m] = np.sqrt(vm.max(axis=1)).T
         if bar is not None:
             bar.update(m)
-    if bar is not None:
-        bar.close()
-    return out
