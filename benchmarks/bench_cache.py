@@ -111,8 +111,11 @@ def main(argv=None):
         diffs[f] = (_max_rel_diff(base, cold), cold.read_bytes() == warm.read_bytes())
     if not args.skip_experiments:
         print("exp_base ...", flush=True)
-        t["exp_base"] = _run(None, ["experiments", "all", *ms, "--quiet", "--out", str(work / "e_base")],
-                             work / "e_base.log", timeout=args.baseline_timeout)
+        # one worker: without the cache every worker assembles and factorizes its own model
+        # (about 6 GB each on the default mesh), which two at once would not fit beside the
+        # other jobs of a shared machine
+        t["exp_base"] = _run(None, ["experiments", "all", *ms, "--workers", "1", "--quiet", "--out",
+                                    str(work / "e_base")], work / "e_base.log", timeout=args.baseline_timeout)
         print("exp_warm ...", flush=True)
         t["exp_warm"] = _run(cache, ["experiments", "all", *ms, "--quiet", "--out", str(work / "e_warm")],
                              work / "e_warm.log")
@@ -144,7 +147,10 @@ def main(argv=None):
         "",
         "Processor seconds: user + system of the command and its child processes (Dask workers, "
         "the report's second figure process). Load average: the one-minute load before the "
-        "uncached run and after the cached one.",
+        "uncached run and after the cached one. The uncached `experiments all` runs on one "
+        "worker (each uncached worker factorizes its own model, about 6 GB on this mesh), the "
+        f"cached one on the default workers; the uncached one is stopped after "
+        f"{args.baseline_timeout:.0f} s.",
         "",
         f"Cache after the runs: {size / 1e6:.0f} MB (one mesh and one unit-field entry, shared by "
         "`report` and every stress point of `experiments all`).",

@@ -11,6 +11,7 @@ cubic in crack length) with their R².
 
 from __future__ import annotations
 
+import contextlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,6 +92,43 @@ def _specs(preset: str | None, params: str | None, mesh_size: float, steps: int,
     return s2, s1, cr
 
 
+@contextlib.contextmanager
+def _one_cluster(workers: int | None, scheduler: str | None):
+    """The address of one local Dask cluster for all three series (the runner's settings), so
+    its workers start once and keep the dipper model prepared for series II into series I;
+    ``scheduler`` itself when given, ``None`` (the runner's own choice) for ``workers`` < 1."""
+    from .sweep.runner import default_workers
+
+    n = default_workers() if workers is None else int(workers)
+    if scheduler or n < 1:
+        yield scheduler
+        return
+    import logging
+    import signal
+    import threading
+
+    from .errors import require
+
+    require("distributed", "sweep")
+    import dask
+    from distributed import LocalCluster
+
+    main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None  # workers inherit it
+    try:
+        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   scheduler_port=0, dashboard_address=None, silence_logs=logging.ERROR,
+                                   scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, old)
+    try:
+        yield cluster.scheduler_address
+    finally:
+        cluster.close(timeout=10)
+
+
 def run_all(out_dir, preset: str | None = "ph4100xpc", params: str | None = None, mesh_size: float = 0.12,
             steps: int = 31, dt: float = 0.01, c0_values=(5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0),
             workers: int | None = None, scheduler: str | None = None, progress: bool = True) -> Path:
@@ -115,8 +153,9 @@ def run_all(out_dir, preset: str | None = "ph4100xpc", params: str | None = None
     out.mkdir(parents=True, exist_ok=True)
     s2, s1, cr = _specs(preset, params, mesh_size, steps, dt, c0_values)
     runs = {}
-    for name, spec in (("series-2", s2), ("series-1", s1), ("cracks", cr)):
-        runs[name] = run(spec, out / name, workers=workers, scheduler=scheduler, progress=progress)
+    with _one_cluster(workers, scheduler) as address:
+        for name, spec in (("series-2", s2), ("series-1", s1), ("cracks", cr)):
+            runs[name] = run(spec, out / name, workers=workers, scheduler=address, progress=progress)
     sf = series_fits(*(load(out / n) for n in ("series-2", "series-1", "cracks")))
     d2, d1, fits = sf.d2, sf.d1, sf.fits
     page = Page(out)

@@ -143,8 +143,7 @@ def stress_sections(page, comps, res, out) -> None:
         f"Peak von Mises {peak / 1e6:.0f} MPa at t = {tpk:.2f} s (yield {sr.yield_strength / 1e6:.0f} MPa). "
         f"ParaView file: <code>stress/dipper_peak.vtu</code>."
     )
-    vmax = sr.model.peak_fields(sr.coefficients[sr.peak_step])[2]
-    page.plot(lambda p: sr.plot_contour(p, title, vmax), paths["contour"],
+    page.plot(lambda p: sr.plot_contour(p, title), paths["contour"],
               "Von Mises stress on the dipper at the peak instant (like Diss. Figures 5.17, 7.3, 7.4).", cost=3.9)
     page.section("Stress per component")
     rows = sr.summary_rows()

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -56,6 +57,13 @@ class DigStressResult:
     timings: dict = field(default_factory=dict)
     max_linearized: dict = field(default_factory=dict)
     cell_von_mises: np.ndarray | None = field(default=None, repr=False)
+
+    @functools.cached_property
+    def peak_fields(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(displacement at the mesh points [m], cell-average stress [Pa], largest von Mises per
+        cell [Pa]) at the peak instant (:meth:`~.dig_stress.DipperStressModel.peak_fields`),
+        computed once (the VTU and the contour plot both use it)."""
+        return self.model.peak_fields(self.coefficients[self.peak_step])
 
     def summary_rows(self) -> list[dict]:
         rows = []
@@ -136,7 +144,7 @@ class DigStressResult:
             self.reactions_dataframe().to_csv(fh, index=False, float_format="%.9g")
         paths["reactions"] = p
         m = self.model.dm.mesh
-        disp, avg, vmax = self.model.peak_fields(self.coefficients[self.peak_step])
+        disp, avg, vmax = self.peak_fields
         hexes = m.cells[0].data
         comp_id = np.zeros(len(hexes), dtype=np.int32)
         for k, c in enumerate(self.model.dm.components):
@@ -162,12 +170,12 @@ class DigStressResult:
 
     def plot_contour(self, path, title: str = "", vmax=None) -> None:
         """PNG of the peak instant's von Mises stress on the dipper (``vmax``: the per-cell values
-        of :meth:`~.dig_stress.DipperStressModel.peak_fields`, computed if not given)."""
+        of :attr:`peak_fields` if not given)."""
         from .plots import plot_dipper_contour
 
         m = self.model.dm.mesh
         if vmax is None:
-            vmax = self.model.peak_fields(self.coefficients[self.peak_step])[2]
+            vmax = self.peak_fields[2]
         tpk = float(self.t[self.peak_step])
         plot_dipper_contour(m.points, m.cells[0].data, vmax, path=path,
                             title=f"{title} von Mises at t = {tpk:.2f} s (peak)".strip())
