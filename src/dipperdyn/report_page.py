@@ -2,9 +2,9 @@
 
 Figures are drawn either at once (:meth:`Page.save_figure`, :meth:`Page.figure`) or queued
 (:meth:`Page.plot`: a function that writes the PNG) and drawn when the page is written, split
-over two processes where the system can fork (:func:`draw_figures`): the figures are independent
-and matplotlib's drawing is single-threaded, so a report's ten figures take about half the time
-on two cores. The PNGs are the same whichever process draws them.
+over two processes where the system can fork and a core is idle (:func:`draw_figures`): the
+figures are independent and matplotlib's drawing is single-threaded, so the second core takes
+about half of them off the critical path. The PNGs are the same whichever process draws them.
 """
 
 from __future__ import annotations
