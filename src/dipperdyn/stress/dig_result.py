@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -56,6 +57,13 @@ class DigStressResult:
     timings: dict = field(default_factory=dict)
     max_linearized: dict = field(default_factory=dict)
     cell_von_mises: np.ndarray | None = field(default=None, repr=False)
+
+    @functools.cached_property
+    def peak_fields(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(displacement at the mesh points [m], cell-average stress [Pa], largest von Mises per
+        cell [Pa]) at the peak instant (:meth:`~.dig_stress.DipperStressModel.peak_fields`),
+        computed once (the VTU and the contour plot both use it)."""
+        return self.model.peak_fields(self.coefficients[self.peak_step])
 
     def summary_rows(self) -> list[dict]:
         rows = []
@@ -136,7 +144,7 @@ class DigStressResult:
             self.reactions_dataframe().to_csv(fh, index=False, float_format="%.9g")
         paths["reactions"] = p
         m = self.model.dm.mesh
-        disp, avg, vmax = self.model.peak_fields(self.coefficients[self.peak_step])
+        disp, avg, vmax = self.peak_fields
         hexes = m.cells[0].data
         comp_id = np.zeros(len(hexes), dtype=np.int32)
         for k, c in enumerate(self.model.dm.components):
@@ -152,19 +160,33 @@ class DigStressResult:
         if time_series and self.cell_von_mises is not None:
             paths["pvd"] = self.write_time_series(out)
         if plots:
-            from .plots import plot_dipper_contour, plot_stress_history
-
-            tpk = float(self.t[self.peak_step])
             p = out / "dipper_peak_von_mises.png"
-            plot_dipper_contour(m.points, hexes, vmax, path=p,
-                                title=f"{title} von Mises at t = {tpk:.2f} s (peak)".strip())
+            self.plot_contour(p, title, vmax)
             paths["contour"] = p
             p = out / "stress_history.png"
-            hist = {c: self.max_von_mises[:, j] for j, c in enumerate(self.components)}
-            plot_stress_history(self.t, hist, path=p, yield_strength=self.yield_strength,
-                                title=title or "max von Mises per component")
+            self.plot_history(p, title)
             paths["history_png"] = p
         return paths
+
+    def plot_contour(self, path, title: str = "", vmax=None) -> None:
+        """PNG of the peak instant's von Mises stress on the dipper (``vmax``: the per-cell values
+        of :attr:`peak_fields` if not given)."""
+        from .plots import plot_dipper_contour
+
+        m = self.model.dm.mesh
+        if vmax is None:
+            vmax = self.peak_fields[2]
+        tpk = float(self.t[self.peak_step])
+        plot_dipper_contour(m.points, m.cells[0].data, vmax, path=path,
+                            title=f"{title} von Mises at t = {tpk:.2f} s (peak)".strip())
+
+    def plot_history(self, path, title: str = "") -> None:
+        """PNG of the largest von Mises stress per component through the dig."""
+        from .plots import plot_stress_history
+
+        hist = {c: self.max_von_mises[:, j] for j, c in enumerate(self.components)}
+        plot_stress_history(self.t, hist, path=path, yield_strength=self.yield_strength,
+                            title=title or "max von Mises per component")
 
     def write_time_series(self, out_dir, name: str = "dipper_history") -> "Path":
         """The stress history of the whole dig as a ParaView time series: ``<name>.pvd`` (a VTK
