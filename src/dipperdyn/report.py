@@ -122,7 +122,7 @@ def run_report(
 
             t1 = time.perf_counter()
             fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
-                              hot_spots=5, progress=progress).result
+                              load_model=model, hot_spots=5, progress=progress).result
             timings["fatigue"] = time.perf_counter() - t1
         R.hotspot_section(page, res)
         if res.hotspots is not None:  # the hot-spot stress history for the fatigue stage
