@@ -3,7 +3,7 @@
 (``DIPPERDYN_NO_CACHE=1``, as ``--no-cache``) measured in the same run. Writes
 docs/benchmarks/cache.md.
 
-Run: nice /work/bin/py benchmarks/bench_cache.py [--mesh-size 0.12] [--skip-experiments]
+Run: nice python benchmarks/bench_cache.py [--mesh-size 0.12] [--skip-experiments]
      [--baseline-timeout 1200]
 
 Every command runs in its own process (``python -c 'from dipperdyn.cli import main ...'``) with
@@ -166,10 +166,16 @@ def main(argv=None):
         "CSVs round to 6 significant digits. A warm run reads the very arrays the cold run "
         "computed: its CSVs are byte-identical.",
         "",
-        "Reproduce: `nice /work/bin/py benchmarks/bench_cache.py` (it rewrites this page).",
+        "Reproduce: `nice python benchmarks/bench_cache.py` (it rewrites the part above the "
+        "first second-level heading and keeps the sections below it).",
         "",
     ]
-    args.out.write_text("\n".join(lines), encoding="utf-8")
+    kept = ""
+    if args.out.exists():  # the analysis sections below the measured table stay
+        old = args.out.read_text(encoding="utf-8")
+        cut = old.find("\n## ")
+        kept = old[cut + 1:] if cut >= 0 else ""
+    args.out.write_text("\n".join(lines) + ("\n" + kept if kept else ""), encoding="utf-8")
     print("\n".join(lines))
     print({k: v for k, v in t.items()})
 
