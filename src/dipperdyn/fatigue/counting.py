@@ -194,6 +194,16 @@ def chain_residues(residues: list, sequence) -> np.ndarray:
     return flat[start + np.arange(tot)]
 
 
+def _variants_and_sequence(reversals: list, sequence) -> tuple[list, np.ndarray]:
+    """Each variant's reversals and the sequence as int64, checked to index the variants."""
+    revs = [_reversals(np.asarray(r, float)) for r in reversals]
+    seq = np.asarray(sequence, dtype=np.int64)
+    V = len(revs)
+    if V == 0 or seq.ndim != 1 or len(seq) == 0 or seq.min() < 0 or seq.max() >= V:
+        raise FatigueInputError(f"the cycle sequence must index the {V} variants")
+    return revs, seq
+
+
 def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles:
     """Rainflow cycles of the history ``reversals[sequence[0]] + reversals[sequence[1]] + ...``
     in its strict order (ASTM E1049-85 rainflow of the whole history, four-point form).
@@ -215,11 +225,8 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
         :class:`Cycles` over the alphabet of all reversal values.
     """
     _check(residue)
-    revs = [_reversals(np.asarray(r, float)) for r in reversals]
+    revs, seq = _variants_and_sequence(reversals, sequence)
     V = len(revs)
-    seq = np.asarray(sequence, dtype=np.int64)
-    if V == 0 or seq.ndim != 1 or len(seq) == 0 or seq.min() < 0 or seq.max() >= V:
-        raise FatigueInputError(f"the cycle sequence must index the {V} variants")
     values = np.unique(np.concatenate(revs))
     first = [_first_pass(r) for r in revs]
     n_v = np.bincount(seq, minlength=V).astype(float)
@@ -245,11 +252,8 @@ def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = 
         (total :class:`Cycles`, list of per-block :class:`Cycles` on the same alphabet).
     """
     _check(residue)
-    revs = [_reversals(np.asarray(r, float)) for r in reversals]
+    revs, seq = _variants_and_sequence(reversals, sequence)
     V = len(revs)
-    seq = np.asarray(sequence, dtype=np.int64)
-    if V == 0 or seq.ndim != 1 or len(seq) == 0 or seq.min() < 0 or seq.max() >= V:
-        raise FatigueInputError(f"the cycle sequence must index the {V} variants")
     if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
         raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
     values = np.unique(np.concatenate(revs))
