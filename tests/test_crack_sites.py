@@ -121,7 +121,7 @@ def test_site_submodel_at_site_iii_of_the_dipper():
     # least-squares linearized stress of the same steps (site_stress_history): within 10 % at
     # the deepest point (measured -5.1 %: Newman-Raju takes the linearized field as remote and
     # uniform, the submodel sees the wall's real field and its gradients), domains within 1 %
-    # (measured 0.08 %), and the least tensile step is closed (K_I < 0, so delta_k = K_max).
+    # (measured 0.08 %), and ΔK the opening part of the range between the two steps.
     import dipperdyn
     from dipperdyn.fracture.crack import crack_preset
     from dipperdyn.fracture.newman_raju import newman_raju
@@ -139,8 +139,12 @@ def test_site_submodel_at_site_iii_of_the_dipper():
     assert s.component.startswith("side_wall")
     assert abs(s.at_max.k_deepest / nr - 1) < 0.10
     assert s.at_max.domain_spread < 0.01 and s.at_min.domain_spread < 0.01
-    assert s.at_min.k_deepest < 0
-    assert s.delta_k_deepest == pytest.approx(s.at_max.k_deepest)
+    # the least tensile step of the bank-exit dig is its start (t = 0: the empty dipper's own
+    # weight), which leaves the crack slightly open at site III (measured K_I 0.047 against
+    # 0.70 MPa·sqrt(m) at the peak, 6.7 %): ΔK is the opening part of the range,
+    # max(K_max, 0) - max(K_min, 0)
+    assert s.t_min == 0.0 and abs(s.at_min.k_deepest) < 0.2 * s.at_max.k_deepest
+    assert s.delta_k_deepest == pytest.approx(max(s.at_max.k_deepest, 0.0) - max(s.at_min.k_deepest, 0.0))
     assert abs(float(s.e_length @ s.e_depth)) < 1e-12
     # Crack V sits on the bottom plate 0.31 m from the side wall: a block of half extents
     # max(3c, 2t) = 0.23 m reaches into the wall; given, that is an error; by default the
