@@ -29,6 +29,7 @@ from __future__ import annotations
 import atexit
 import contextlib
 import errno
+import hashlib
 import os
 import shutil
 import uuid
@@ -38,12 +39,22 @@ from typing import Iterator
 from .errors import OutputError
 
 __all__ = [
+    "file_sha256",
     "TMP_PREFIX", "atomic_output_dir", "staged_output_dir", "commit_output_dir", "discard_staged", "atomic_write_bytes", "atomic_write_text", "atomic_path",
     "check_out_dir", "fsync_dir", "fsync_tree", "COLUMN_UNITS", "UNITLESS_COLUMNS", "unit_column_names",
 ]
 
 TMP_PREFIX = ".tmp-"
 _DISK_ERRORS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG, errno.EIO}
+
+
+def file_sha256(path: Path | str) -> str:
+    """SHA-256 (hex) of the file ``path``'s bytes, read in 4 MiB blocks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 22), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def fsync_dir(path: Path | str) -> None:

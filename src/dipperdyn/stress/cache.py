@@ -38,6 +38,7 @@ from typing import Iterator, Mapping
 import numpy as np
 
 from ..errors import ParameterError
+from ..outputs import file_sha256
 
 __all__ = ["FieldCache", "CacheEntryInfo", "default_cache", "cache_root", "content_key",
            "max_bytes_from_env", "array_digest", "set_enabled", "enabled", "DEFAULT_MAX_BYTES",
@@ -132,14 +133,6 @@ def content_key(parts: Mapping) -> str:
     return hashlib.sha256(txt.encode()).hexdigest()
 
 
-def _file_sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 22), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 @dataclass(frozen=True)
 class CacheEntryInfo:
     """One entry: ``name`` (``<kind>-<key>``), ``kind``, ``size`` [bytes], ``last_used`` [s since
@@ -180,7 +173,7 @@ class FieldCache:
             meta = json.loads(meta_p.read_text(encoding="utf-8"))
             ok = (meta.get("key") == key and meta.get("format") == FORMAT_VERSION
                   and data_p.stat().st_size == meta.get("size")
-                  and _file_sha256(data_p) == meta.get("sha256"))
+                  and file_sha256(data_p) == meta.get("sha256"))
             if ok:
                 with np.load(data_p, allow_pickle=False) as z:
                     arrays = {k: z[k] for k in z.files}
@@ -225,7 +218,7 @@ class FieldCache:
                 fh.flush()
                 os.fsync(fh.fileno())
             info = {"key": key, "kind": kind, "format": FORMAT_VERSION,
-                    "size": data_p.stat().st_size, "sha256": _file_sha256(data_p),
+                    "size": data_p.stat().st_size, "sha256": file_sha256(data_p),
                     "created": time.time(), "inputs": _canonical(meta)}
             with open(tmp / "meta.json", "w", encoding="utf-8") as fh:
                 json.dump(info, fh, indent=1, sort_keys=True)

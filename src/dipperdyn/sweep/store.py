@@ -23,7 +23,6 @@ store knows which points of a (possibly edited) sweep file it already holds.
 from __future__ import annotations
 
 import errno
-import hashlib
 import json
 import os
 import shutil
@@ -34,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SweepError
-from ..outputs import TMP_PREFIX, atomic_path, atomic_write_bytes, fsync_dir
+from ..outputs import TMP_PREFIX, atomic_path, atomic_write_bytes, file_sha256, fsync_dir
 
 __all__ = ["ResultsStore", "load", "TIMING_COLUMNS", "FORMAT", "file_manifest", "verify_files"]
 
@@ -61,19 +60,11 @@ def _write_parquet_atomic(path: Path, row: dict[str, Any], units: dict[str, str]
         pq.write_table(table, fh)
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def file_manifest(root: Path) -> dict[str, dict[str, Any]]:
     """``{relative path: {"size": bytes, "sha256": hex}}`` of every file under ``root``."""
     if not root.is_dir():
         return {}
-    return {p.relative_to(root).as_posix(): {"size": p.stat().st_size, "sha256": _sha256(p)}
+    return {p.relative_to(root).as_posix(): {"size": p.stat().st_size, "sha256": file_sha256(p)}
             for p in sorted(root.rglob("*")) if p.is_file()}
 
 
@@ -86,7 +77,7 @@ def verify_files(root: Path, recorded: dict[str, dict[str, Any]]) -> str | None:
         size = p.stat().st_size
         if size != want["size"]:
             return f"file points/{root.name}/{rel} changed (size {size} bytes, recorded {want['size']})"
-        if _sha256(p) != want["sha256"]:
+        if file_sha256(p) != want["sha256"]:
             return f"file points/{root.name}/{rel} changed (SHA-256 differs from the record)"
     return None
 
