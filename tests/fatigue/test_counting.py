@@ -162,3 +162,82 @@ def test_chained_pass_equals_fatpack(seed):
     b, rb = fatpack.find_rainflow_cycles(rev)
     assert Counter(map(tuple, a.tolist())) == Counter(map(tuple, np.asarray(b).tolist()))
     assert np.array_equal(ra, rb)
+
+
+def _blocks_reference(revs, seq, block, residue):
+    """Block after block, a new four-point pass over the stack left by the last block and this
+    block's chained residues (the former implementation, kept as the reference)."""
+    from dipperdyn.fatigue.counting import (_first_pass, _residue_cycles, _reversals, chain_residues,
+                                            chained_pass)
+
+    first = [_first_pass(_reversals(np.asarray(r, float))) for r in revs]
+    res_v = [r for _, r in first]
+    owner = np.repeat(np.arange(len(seq)), np.array([len(r) for r in res_v])[seq]) // block
+    from dipperdyn.fatigue.counting import peak_valley
+
+    chained, kept = peak_valley(chain_residues(res_v, seq), return_index=True)
+    owner = owner[kept]
+    n_blocks = -(-len(seq) // block)
+    stack, out = np.zeros(0), []
+    for b in range(n_blocks):
+        cyc, stack = chained_pass(np.concatenate([stack, chained[owner == b]]))
+        d: dict = {}
+        for x, y in cyc.tolist():
+            d[(x, y)] = d.get((x, y), 0.0) + 1.0
+        for v in seq[b * block:(b + 1) * block]:
+            for x, y in first[v][0].tolist():
+                d[(x, y)] = d.get((x, y), 0.0) + 1.0
+        out.append(d)
+    for x, y, n in _residue_cycles(stack, residue).tolist():
+        out[-1][(x, y)] = out[-1].get((x, y), 0.0) + n
+    return out
+
+
+def _dated(c) -> dict:
+    return {(float(c.values[a]), float(c.values[b])): float(n) for a, b, n in zip(c.start, c.end, c.count)}
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("dense", [True, False])
+def test_one_dated_pass_equals_block_after_block(seed, dense, monkeypatch):
+    # the closing point from pyLife's recorded indices (a running maximum) dates every cycle
+    # to the block a block-by-block pass with the stack carried over gives it: exact equality
+    # of each block's cycles, from and to in order, on seeded duties with repeated values;
+    # both the dense and the sparse histogram
+    from dipperdyn.fatigue import counting
+
+    monkeypatch.setattr(counting, "DENSE_HISTOGRAM_CELLS", 2**22 if dense else 0)
+    rng = np.random.default_rng(900 + seed)
+    V = int(rng.integers(2, 7))
+    revs = [np.round(np.r_[0.0, rng.normal(size=int(rng.integers(3, 20))).cumsum(), 0.0] * 4) * 1e6
+            for _ in range(V)]
+    seq = rng.integers(0, V, size=int(rng.integers(50, 600)))
+    block = int(rng.integers(1, 60))
+    for residue in ("repeat", "half"):
+        total, blocks = counting.count_sequence_blocks(revs, seq, block, residue)
+        ref = _blocks_reference(revs, seq, block, residue)
+        assert len(blocks) == len(ref)
+        for got, want in zip(blocks, ref):
+            assert _dated(got) == want
+        assert _multiset(total) == pytest.approx(_multiset(count_sequence(revs, seq, residue)), rel=1e-12)
+
+
+def test_dated_pass_closing_points():
+    # the dated pass counts what chained_pass counts; the closing points never decrease, and
+    # each lies outside the range of the cycle it closes
+    from dipperdyn.fatigue.counting import chained_pass, dated_pass
+
+    from dipperdyn.fatigue.counting import peak_valley
+
+    rng = np.random.default_rng(11)
+    rev = peak_valley(np.round(rng.normal(size=3000).cumsum() * 2))
+    pts, closes, res = dated_pass(rev)
+    cyc = rev[pts]
+    c2, r2 = chained_pass(rev)
+    assert np.array_equal(cyc, c2) and np.array_equal(res, r2)
+    assert np.all(closes > pts.max(axis=1))
+    assert np.all(np.diff(closes) >= 0) and closes.max() < len(rev)
+    # a cycle's closing point lies after both of its points and leaves its range
+    for (x, y), d in zip(cyc[:300].tolist(), closes[:300].tolist()):
+        lo, hi = min(x, y), max(x, y)
+        assert rev[d] <= lo or rev[d] >= hi

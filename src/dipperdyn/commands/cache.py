@@ -1,5 +1,5 @@
-"""``dipperdyn cache info|clear``: the cache of dipper meshes and unit stress fields, and the
-``--no-cache`` option of the stress-computing commands (:func:`add_cache_option`)."""
+"""``dipperdyn cache info|clear``: the cache of dipper meshes, unit stress fields and rainflow
+counts, and the ``--no-cache`` option of the stress-computing commands (:func:`add_cache_option`)."""
 
 from __future__ import annotations
 
@@ -68,6 +68,9 @@ def run_info(args: argparse.Namespace) -> int:
             extra = f"size {o.get('size')} m, half {o.get('half')}, kernel {o.get('kernel')}"
         elif e.kind == "units":
             extra = f"E {inp.get('E')} Pa, nu {inp.get('nu')}, order {inp.get('order')}, solver {inp.get('solver')}"
+        elif e.kind == "cycles":
+            extra = (f"site {inp.get('site')}, {inp.get('cycles')} duty cycles in blocks of "
+                     f"{inp.get('block')}, residue {inp.get('residue')}")
         used = time.strftime("%Y-%m-%d %H:%M", time.localtime(e.last_used))
         print(f"  {e.name[:22]}  {e.size / 1e6:9.1f} MB  used {used}  {what}: {extra}")
     return 0

@@ -23,9 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .counting import Cycles, count_cycles, count_sequence_blocks, reversal_indices
+from .counting import Cycles, count_cycles, reversal_indices
 from .duty import PHASES
-from .growth import (GrowthResult, critical_size_peak, days_to_size, days_to_size_ordered,
+from .growth import (GrowthCycles, GrowthResult, critical_size_peak, days_to_size, days_to_size_ordered,
                      growth_cycles, newman_raju_unit_sif)
 from .sn import IIW_MINER_SUM, FatigueInputError, equivalent_range, mean_stress_factor, sn_curve
 
@@ -211,28 +211,42 @@ def _shares(keys_a, keys_b, d, names) -> dict:
     return out
 
 
-def _growth_of(cyc: Cycles, vals, mem, ben):
-    """:class:`~dipperdyn.fatigue.growth.GrowthCycles` of counted cycles (counts as given)."""
-    hi = np.where(vals[cyc.end] >= vals[cyc.start], cyc.end, cyc.start)
-    lo = np.where(hi == cyc.end, cyc.start, cyc.end)
-    return growth_cycles(vals[hi], vals[lo], mem[hi], mem[lo], ben[hi], ben[lo], cyc.count)
+def _growth_of_blocks(blocks: list, vals, mem, ben) -> list:
+    """Per block of counted cycles, its :class:`~dipperdyn.fatigue.growth.GrowthCycles`
+    (counts as given): one :func:`~dipperdyn.fatigue.growth.growth_cycles` over all the blocks'
+    cycles, split where the blocks meet (elementwise, so the same as block by block)."""
+    st = np.concatenate([b.start for b in blocks]).astype(np.int64)
+    en = np.concatenate([b.end for b in blocks]).astype(np.int64)
+    ct = np.concatenate([b.count for b in blocks])
+    owner = np.repeat(np.arange(len(blocks)), [len(b.count) for b in blocks])
+    hi = np.where(vals[en] >= vals[st], en, st)
+    lo = np.where(hi == en, st, en)
+    gc = growth_cycles(vals[hi], vals[lo], mem[hi], mem[lo], ben[hi], ben[lo], ct)
+    cut = np.searchsorted(owner[vals[hi] > 0], np.arange(1, len(blocks)))
+    parts = [np.split(getattr(gc, f), cut) for f in ("d_membrane", "d_bending", "R", "count")]
+    return [GrowthCycles(*p) for p in zip(*parts)]
 
 
 def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), source: str = "",
-           progress: bool = False) -> FatigueResult:
+           progress: bool = False, cache=None) -> FatigueResult:
     """Damage, initiation and growth life of every site (module doc).
 
     Args:
         histories: :class:`~dipperdyn.fatigue.histories.DutyHistories`.
         sequence: (N,) variant index of each duty cycle, ``options.cycles_per_day`` per day.
         options: :class:`FatigueOptions`.
+        cache: where the whole-sequence counts are kept (:func:`~dipperdyn.fatigue.cycle_cache.counted_blocks`:
+            None the default cache unless disabled, False none); the results do not depend on it.
     """
     import time
 
     from ..fracture.life import paris_life
     from ..fracture.sif import newman_raju_delta_k
 
+    from .cycle_cache import counted_blocks
+
     t0 = time.perf_counter()
+    t_count, n_cached = 0.0, 0
     seq = np.asarray(sequence)
     days = len(seq) / options.cycles_per_day
     materials = sorted({v.material for v in histories.variants})
@@ -246,12 +260,15 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
     for site in it:
         revs, vals, mem, ben, var, ph = _points(site, histories.phase)
         blocks = None
+        tc = time.perf_counter()
         if options.counting == "sequence":
             day = max(1, int(round(options.cycles_per_day)))  # blocks of one day of duty
-            cyc, blocks = count_sequence_blocks(revs, seq, day, options.residue)
+            cyc, blocks, hit = counted_blocks(revs, seq, day, options.residue, cache=cache, label=site.name)
+            n_cached += hit
             block_days = np.minimum(day, len(seq) - day * np.arange(len(blocks))) / options.cycles_per_day
         else:
             cyc = count_cycles(revs, np.bincount(seq, minlength=len(revs)), options.residue)
+        t_count += time.perf_counter() - tc
         cyc = Cycles(cyc.start, cyc.end, cyc.count / days, cyc.values)
         curve = sn_curve(site.detail, site.thickness, options.loading)
         hi = np.where(vals[cyc.end] >= vals[cyc.start], cyc.end, cyc.start)
@@ -294,7 +311,7 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
                     g = days_to_size(c0, a_crit, gc, k_unit, options.paris_C, options.paris_m,
                                      options.walker_gamma, options.dk_threshold)
                 else:  # the cycles in the order they close over the sequence (docs/fatigue.md)
-                    g = days_to_size_ordered(c0, a_crit, [_growth_of(b, vals, mem, ben) for b in blocks],
+                    g = days_to_size_ordered(c0, a_crit, _growth_of_blocks(blocks, vals, mem, ben),
                                              block_days, gc, k_unit, options.paris_C, options.paris_m,
                                              options.walker_gamma, options.dk_threshold)
                 if np.isfinite(g.days) and g.days > 0:
@@ -308,4 +325,5 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
         out.append(SiteFatigue(site.name, site.kind, curve.detail_class, site.thickness, cyc, dpd, dti,
                                eq, n_day, by_mat, by_ph, growth, a_crit, how, ca, "; ".join(note)))
     return FatigueResult(tuple(out), tuple(histories.variants), options, len(seq), days, source,
-                         {"assess_s": time.perf_counter() - t0})
+                         {"assess_s": time.perf_counter() - t0, "count_s": t_count,
+                          "counts_from_cache": n_cached})

@@ -43,7 +43,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "chained_pass", "count_cycles", "count_direct", "rainflow_matrix"]
+__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "chained_pass", "dated_pass", "count_cycles", "count_direct", "rainflow_matrix"]
 
 
 @dataclass(frozen=True)
@@ -166,24 +166,33 @@ def peak_valley(y, return_index: bool = False):
     """The reversals of ``y`` [Pa] as values: consecutive equal values merged (the first
     kept), then every point kept where the slope changes sign, and both ends. Vectorized;
     equal to the values of ``rainflow.reversals`` (tested), used where the per-cycle residues
-    are chained. ``return_index``: also the indices into ``y`` of the points kept."""
-    y = np.asarray(y, float)
+    are chained. ``y``'s number type is kept (integer codes of values filter alike).
+    ``return_index``: also the indices into ``y`` of the points kept."""
+    y = np.asarray(y)
+    if y.dtype.kind not in "iuf":
+        y = y.astype(float)
     idx = np.arange(len(y))
     if len(y) >= 2:
-        keep = np.r_[True, y[1:] != y[:-1]]
-        y, idx = y[keep], idx[keep]
+        keep = np.empty(len(y), bool)
+        keep[0] = True
+        np.not_equal(y[1:], y[:-1], out=keep[1:])
+        idx = np.flatnonzero(keep)
+        y = y[idx]
     if len(y) >= 3:
-        d = np.diff(y)
-        keep = np.r_[True, d[:-1] * d[1:] < 0, True]
-        y, idx = y[keep], idx[keep]
+        up = y[1:] > y[:-1]
+        keep = np.empty(len(y), bool)
+        keep[0] = keep[-1] = True
+        np.not_equal(up[:-1], up[1:], out=keep[1:-1])
+        k = np.flatnonzero(keep)
+        y, idx = y[k], idx[k]
     return (y, idx) if return_index else y
 
 
 def chain_residues(residues: list, sequence) -> np.ndarray:
-    """``residues[sequence[0]] + residues[sequence[1]] + ...`` as one array [Pa]
-    (vectorized gather, no Python loop over the sequence)."""
+    """``residues[sequence[0]] + residues[sequence[1]] + ...`` as one array [Pa], of the
+    residues' number type (vectorized gather, no Python loop over the sequence)."""
     lens = np.array([len(r) for r in residues], dtype=np.int64)
-    flat = np.concatenate([np.asarray(r, float) for r in residues] or [np.zeros(0)])
+    flat = np.concatenate([np.asarray(r) for r in residues] or [np.zeros(0)])
     offs = np.r_[0, np.cumsum(lens)[:-1]]
     seq = np.asarray(sequence, dtype=np.int64)
     n = lens[seq]
@@ -238,15 +247,51 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
     return _to_cycles(parts, values)
 
 
+#: Largest (blocks x distinct cycles) histogram :func:`count_sequence_blocks` keeps dense
+#: (2**22 cells, 32 MB); a larger one is sparse (the same sums).
+DENSE_HISTOGRAM_CELLS = 2**22
+
+
+def dated_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`chained_pass` that also tells where each cycle closes: (closed cycles (k, 2) as
+    the indices into ``rev`` of their [from, to] points, the index into ``rev`` of the point
+    whose arrival closed each, residue values [Pa]).
+
+    The four-point loop closes a cycle (B, C) when the next point D arrives, with C on top of
+    the stack; every point pushed after C was already closed, and a point only closes cycles
+    below itself, so the first cycle D closes has C = the point just before D, and the further
+    cycles D closes at once lie further down the stack (earlier points). pyLife records the
+    cycles in the order they close, with the indices of their two points; the closing point
+    of cycle k is therefore one past the largest point index of cycles 0..k (a running
+    maximum), tested equal to counting block after block with the stack carried over."""
+    rev = np.asarray(rev, float)
+    if len(rev) < 4:
+        return np.zeros((0, 2), np.int64), np.zeros(0, dtype=np.int64), rev
+    import pylife.stress.rainflow as RF
+
+    det = RF.FourPointDetector(recorder=RF.FullRecorder())
+    det.process(rev, flush=True)
+    rec = det.recorder
+    i_from, i_to = np.asarray(rec.index_from, np.int64), np.asarray(rec.index_to, np.int64)
+    idx = np.c_[i_from, i_to].reshape(-1, 2)
+    last = np.maximum(i_from, i_to)
+    closes = np.minimum(np.maximum.accumulate(last) + 1, len(rev) - 1) if len(last) else last
+    res = np.asarray(det.residuals, float)
+    return idx, closes, res[np.r_[True, res[1:] != res[:-1]]] if len(res) else res
+
+
 def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = "repeat"):
     """:func:`count_sequence` with every cycle dated: the cycles that close in each block of
     ``block`` consecutive cycles of duty (a day of duty), in sequence order.
 
-    The chained residues are peak-valley filtered once over the whole sequence, split where
-    the blocks meet and counted block after block, the stack left by one block carried into
-    the next (the library's loop continued: the same cycles as one pass). A dig's own closed
-    cycles belong to its block; the residue of the whole sequence, closed by repetition or as
-    half cycles, to the last block (it closes when the duty starts over).
+    The chained residues are peak-valley filtered over the whole sequence and counted in one
+    pass of the library's loop (:func:`dated_pass`), which gives the point that closes each
+    cycle, hence its block: the same cycles as counting block after block with the stack
+    carried over (tested). A dig's own closed cycles belong to its block; the residue of the
+    whole sequence, closed by repetition or as half cycles, to the last block (it closes when
+    the duty starts over). The bookkeeping is on integer codes into the alphabet of reversal
+    values: one histogram of (block, cycle) for the whole year, no loop over the blocks but
+    the final split into per-block :class:`Cycles`.
 
     Returns:
         (total :class:`Cycles`, list of per-block :class:`Cycles` on the same alphabet).
@@ -256,44 +301,57 @@ def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = 
     V = len(revs)
     if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
         raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
+    block = int(block)
     values = np.unique(np.concatenate(revs))
-    first = [_first_pass(r) for r in revs]
-    res_v = [r for _, r in first]
-    n_blocks = -(-len(seq) // int(block))
-    owner = np.repeat(np.arange(len(seq)), np.array([len(r) for r in res_v])[seq]) // int(block)
-    chained, kept = peak_valley(chain_residues(res_v, seq), return_index=True)
-    owner = owner[kept]
-    cut = np.searchsorted(owner, np.arange(1, n_blocks), side="left")
-    own = np.concatenate([c for c, _ in first] or [np.zeros((0, 2))]).reshape(-1, 2)
-    own_v = np.concatenate([np.full(len(c), v) for v, (c, _) in enumerate(first)] or [np.zeros(0, int)])
-    own_a, own_b = np.searchsorted(values, own[:, 0]), np.searchsorted(values, own[:, 1])
-    n_day = np.stack([np.bincount(seq[b * block:(b + 1) * block], minlength=V) for b in range(n_blocks)])
-    stack = np.zeros(0)
-    chained_cycles = []
-    for chunk in np.split(chained, cut):
-        cyc, stack = chained_pass(np.concatenate([stack, chunk]))
-        chained_cycles.append(cyc)
-    lens = [len(c) for c in chained_cycles]
-    allc = np.concatenate(chained_cycles).reshape(-1, 2)
-    ca = np.split(np.searchsorted(values, allc[:, 0]), np.cumsum(lens)[:-1])
-    cb = np.split(np.searchsorted(values, allc[:, 1]), np.cumsum(lens)[:-1])
-    last = _residue_cycles(stack, residue)
-    la, lb = np.searchsorted(values, last[:, 0]), np.searchsorted(values, last[:, 1])
     P = len(values)
-    out = []
-    for b in range(n_blocks):
-        w = n_day[b][own_v].astype(float)
-        k = w > 0
-        st, en, ct = [own_a[k], ca[b]], [own_b[k], cb[b]], [w[k], np.ones(lens[b])]
-        if b == n_blocks - 1:
-            st, en, ct = st + [la], en + [lb], ct + [last[:, 2]]
-        kb = np.concatenate(st).astype(np.int64) * P + np.concatenate(en).astype(np.int64)
-        ub, ib = np.unique(kb, return_inverse=True)  # equal cycles of the day merged
-        out.append(Cycles(ub // P, ub % P, np.bincount(ib, weights=np.concatenate(ct).astype(float)), values))
-    key = np.concatenate([c.start * P + c.end for c in out])
-    uk, inv = np.unique(key, return_inverse=True)
-    cnt = np.bincount(inv, weights=np.concatenate([c.count for c in out]))
-    return Cycles(uk // P, uk % P, cnt, values), out
+    code = lambda x: np.searchsorted(values, np.asarray(x, float).reshape(-1))  # noqa: E731
+    first = [_first_pass(r) for r in revs]
+    n_blocks = -(-len(seq) // block)
+    # the residues chained and peak-valley filtered as integer codes (the filter only compares
+    # values); the pass itself runs on the values: its range comparisons round (a range of
+    # 1e-24 Pa against 3e8 Pa is a tie in floating point, not in codes)
+    res_codes = [code(r).astype(np.int32) for _, r in first]
+    owner = np.repeat(np.arange(len(seq)) // block, np.array([len(r) for r in res_codes])[seq])
+    chained, kept = peak_valley(chain_residues(res_codes, seq), return_index=True)
+    pts, closes, stack = dated_pass(values[chained])
+    ch_key = chained[pts[:, 0]].astype(np.int64) * P + chained[pts[:, 1]]
+    ch_block = owner[kept][closes] if len(closes) else np.zeros(0, np.int64)
+    # the variants' own closed cycles, weighted by how often each variant is drawn per block
+    own_key = np.concatenate([code(c[:, 0]) * P + code(c[:, 1]) for c, _ in first]).astype(np.int64)
+    own_v = np.concatenate([np.full(len(c), v) for v, (c, _) in enumerate(first)]).astype(np.int64)
+    n_day = np.bincount((np.arange(len(seq)) // block) * V + seq, minlength=n_blocks * V).reshape(n_blocks, V)
+    last = _residue_cycles(stack, residue)
+    last_key = code(last[:, 0]) * P + code(last[:, 1])
+    # one histogram of (block, cycle) over the cycles that occur: exact sums (whole and half
+    # counts); dense while it is small, sparse beyond DENSE_HISTOGRAM_CELLS
+    ob, oi = np.nonzero(n_day[:, own_v]) if len(own_key) else (np.zeros(0, np.int64),) * 2
+    rows = np.concatenate([ch_block, ob, np.full(len(last_key), n_blocks - 1)]).astype(np.int64)
+    keys_all = np.concatenate([ch_key, own_key[oi], last_key]).astype(np.int64)
+    data = np.concatenate([np.ones(len(ch_key)), n_day[ob, own_v[oi]].astype(float), last[:, 2]])
+    used = np.zeros(P * P, bool)
+    used[keys_all] = True
+    keys = np.flatnonzero(used)
+    K = len(keys)
+    if n_blocks * K <= DENSE_HISTOGRAM_CELLS:
+        slot = np.cumsum(used) - 1
+        hist = np.bincount(rows * K + slot[keys_all], weights=data, minlength=n_blocks * K).reshape(n_blocks, K)
+        r, k = np.nonzero(hist)
+        cut = np.searchsorted(r, np.arange(1, n_blocks))
+        out = [Cycles(kk // P, kk % P, n, values)
+               for kk, n in zip(np.split(keys[k], cut), np.split(hist[r, k], cut))]
+        tot = hist.sum(axis=0)
+        nz = np.flatnonzero(tot)
+        return Cycles(keys[nz] // P, keys[nz] % P, tot[nz], values), out
+    from scipy.sparse import csr_matrix
+
+    hist = csr_matrix((data, (rows, keys_all)), shape=(n_blocks, P * P))
+    hist.sum_duplicates()
+    hist.sort_indices()
+    ptr, idx, cnt = hist.indptr, hist.indices.astype(np.int64), hist.data
+    out = [Cycles(idx[ptr[b]:ptr[b + 1]] // P, idx[ptr[b]:ptr[b + 1]] % P, cnt[ptr[b]:ptr[b + 1]], values)
+           for b in range(n_blocks)]
+    uk, inv = np.unique(idx, return_inverse=True)
+    return Cycles(uk // P, uk % P, np.bincount(inv, weights=cnt), values), out
 
 
 def count_cycles(reversals: list, counts, residue: str = "repeat") -> Cycles:

@@ -24,6 +24,8 @@ of the growth in one day over the crack size, ``max g(c) / c`` days^-1 (reported
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -181,17 +183,31 @@ def days_to_size_ordered(c0: float, c1: float, blocks, block_days, average: Grow
         return np.stack([np.exp(np.interp(lc, lg, row)) if p else np.interp(lc, lg, row)
                          for row, p in zip(tab, pos)])
 
+    # the same interpolation for one size, in floats: the RK4 steps ask for one c at a time
+    lgl, tabl, n_g = lg.tolist(), [row.tolist() for row in tab], len(lg)
+
+    def k_one(c: float) -> list:
+        x = math.log(c)
+        if x <= lgl[0] or x >= lgl[-1]:  # held at the ends, as np.interp
+            j = 0 if x <= lgl[0] else n_g - 1
+            vals = [row[j] for row in tabl]
+        else:
+            j = min(bisect.bisect_right(lgl, x) - 1, n_g - 2)
+            w = (x - lgl[j]) / (lgl[j + 1] - lgl[j])
+            vals = [row[j] + w * (row[j + 1] - row[j]) for row in tabl]
+        return [math.exp(v) if p else v for v, p in zip(vals, pos)]
+
     def rate_of(gc: GrowthCycles):
         f = (1.0 - gc.R) ** (gamma - 1.0)
+        dm, db, n = gc.d_membrane / 1e6, gc.d_bending / 1e6, gc.count
 
         def g(c: float) -> float:
-            kk = k_fast(c)[:, 0]
-            dk = np.maximum(np.maximum(kk[0] * gc.d_membrane + kk[1] * gc.d_bending,
-                                       kk[2] * gc.d_membrane + kk[3] * gc.d_bending) / 1e6, 0.0)
+            k0, k1, k2, k3 = k_one(c)
+            dk = np.maximum(np.maximum(k0 * dm + k1 * db, k2 * dm + k3 * db), 0.0)
             r = C * (dk * f) ** m
             if dk_th is not None:
                 r = np.where(dk >= dk_th, r, 0.0)
-            return float(r @ gc.count)
+            return float(r @ n)
 
         return g
 

@@ -78,12 +78,12 @@ class FatigueSitesStage(Stage):
             return pickle.load(fh)
 
     def run(self, point, prepared, outdir: Path) -> dict[str, Any]:
-        dh, seq, options, source = prepared
+        dh, seq, options, source, cache = prepared
         i = point.inputs["site"]
         if i >= len(dh.sites):
             raise SweepError(f"input 'site' {i} beyond the job's {len(dh.sites)} sites")
         one = DutyHistories(dh.variants, dh.phase, (dh.sites[i],), dh.reference)
-        site = assess(one, seq, options, source=source).sites[0]
+        site = assess(one, seq, options, source=source, cache=cache).sites[0]
         (outdir / SITE_FILE).write_bytes(pickle.dumps(site, protocol=pickle.HIGHEST_PROTOCOL))
         return {"damage_per_day": float(site.damage_per_day),
                 "counted_cycles_per_day": float(site.counted_per_day)}
@@ -102,10 +102,12 @@ def use_runner(n_sites: int, n_cycles: int, options: FatigueOptions, workers: in
 
 
 def assess_on_runner(histories: DutyHistories, sequence, options: FatigueOptions, source: str = "",
-                     workers: int | None = None, progress: bool = False) -> FatigueResult:
+                     workers: int | None = None, progress: bool = False, cache=None) -> FatigueResult:
     """:func:`~dipperdyn.fatigue.assess.assess` with each site a point of a sweep run by
     :func:`dipperdyn.sweep.runner.run` (``workers``: its worker processes, 0 in this process,
-    None the number of cores). Same result as :func:`assess`."""
+    None the number of cores). Same result as :func:`assess`; ``cache`` as there (the workers
+    are told this process's choice: a disabled cache stays disabled in them)."""
+    from ..stress.cache import FieldCache, enabled
     from ..sweep import runner
     from ..sweep.spec import parse_spec
 
@@ -114,7 +116,9 @@ def assess_on_runner(histories: DutyHistories, sequence, options: FatigueOptions
     tmp = Path(tempfile.mkdtemp(prefix="dipperdyn-fatigue-"))
     try:
         job = tmp / JOB_FILE
-        job.write_bytes(pickle.dumps((histories, seq, options, source), protocol=pickle.HIGHEST_PROTOCOL))
+        where = (str(cache.root) if isinstance(cache, FieldCache) else
+                 False if cache is False or (cache is None and not enabled()) else cache)
+        job.write_bytes(pickle.dumps((histories, seq, options, source, where), protocol=pickle.HIGHEST_PROTOCOL))
         spec = parse_spec({"stage": STAGE.name, "options": {"job": str(job)},
                            "axes": {"site": list(range(len(histories.sites)))}},
                           source="fatigue duty")

@@ -1,0 +1,121 @@
+"""A site's whole-sequence rainflow count through the content-addressed cache.
+
+Counting a year of duty over the whole sequence (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`)
+costs about 0.3-0.5 s per site (one pass of pyLife's loop over a few million chained residue
+points); a report assesses 14 sites. The count is determined by the site's reversals of each
+representative dig, the cycle sequence, the block length and the residue rule, and by nothing
+else (not the S-N class, the crack, the Paris constants or the growth options): it is stored
+in the same cache as the dipper's unit fields (:mod:`dipperdyn.stress.cache`, kind
+``cycles``), keyed by a hash of those inputs, the counting code and the counting libraries'
+versions. A repeated report, or one that changes only what comes after the count (a crack, a
+material of the reported dig, C0, Paris constants), reads the counts back: every site's days are
+bit-identical to a fresh count (tested). ``--no-cache`` (or ``DIPPERDYN_NO_CACHE=1``) counts
+afresh and stores nothing.
+
+An entry holds the alphabet of reversal values, the year's cycles and the per-block cycles as
+flat arrays with block offsets (about 1-4 MB per site for a year in days).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+from pathlib import Path
+
+import numpy as np
+
+from .counting import Cycles, count_sequence_blocks
+
+__all__ = ["KIND", "count_key", "counted_blocks"]
+
+KIND = "cycles"
+"""Cache entry kind of the counts."""
+
+_CODE_FILES = ("counting.py", "cycle_cache.py")
+
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+
+    import dipperdyn
+
+    h = hashlib.sha256()
+    here = Path(__file__).resolve().parent
+    for name in _CODE_FILES:
+        h.update(name.encode())
+        h.update((here / name).read_bytes())
+    out = {"dipperdyn": getattr(dipperdyn, "__version__", "?"), "numpy": np.__version__,
+           "code": h.hexdigest()}
+    for pkg in ("pylife", "fatpack", "rainflow", "scipy"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def count_key(reversals, sequence, block: int, residue: str) -> tuple[str, dict]:
+    """(key, inputs) of the count of ``reversals`` (per variant, [Pa]) over ``sequence`` in
+    blocks of ``block`` cycles with the ``residue`` rule."""
+    from ..stress.cache import array_digest, content_key
+
+    parts = {"what": "rainflow count", "reversals": [array_digest(np.asarray(r, float)) for r in reversals],
+             "sequence": array_digest(np.asarray(sequence, np.int64)), "cycles": int(len(sequence)),
+             "block": int(block), "residue": str(residue), "versions": _versions()}
+    return content_key(parts), parts
+
+
+def _pack(total: Cycles, blocks: list) -> dict[str, np.ndarray]:
+    ptr = np.r_[0, np.cumsum([len(b.count) for b in blocks])].astype(np.int64)
+    cat = lambda f: np.concatenate([getattr(b, f) for b in blocks] or [np.zeros(0)])  # noqa: E731
+    return {"values": total.values, "start": total.start, "end": total.end, "count": total.count,
+            "block_ptr": ptr, "block_start": cat("start").astype(np.int64),
+            "block_end": cat("end").astype(np.int64), "block_count": cat("count").astype(float)}
+
+
+def _unpack(a: dict) -> tuple[Cycles, list]:
+    v, p = a["values"], a["block_ptr"]
+    blocks = [Cycles(a["block_start"][p[i]:p[i + 1]], a["block_end"][p[i]:p[i + 1]],
+                     a["block_count"][p[i]:p[i + 1]], v) for i in range(len(p) - 1)]
+    return Cycles(a["start"], a["end"], a["count"], v), blocks
+
+
+def _store(cache):
+    from ..stress.cache import FieldCache, default_cache
+
+    if cache is None:
+        return default_cache()
+    if cache is False:
+        return None
+    return cache if isinstance(cache, FieldCache) else FieldCache(cache)
+
+
+def counted_blocks(reversals, sequence, block: int, residue: str = "repeat", *, cache=None,
+                   label: str = "") -> tuple[Cycles, list, bool]:
+    """:func:`~dipperdyn.fatigue.counting.count_sequence_blocks` read from the cache, or counted
+    and stored there.
+
+    Args:
+        reversals, sequence, block, residue: as :func:`count_sequence_blocks`.
+        cache: None (the default cache, unless disabled), False (no cache), a
+            :class:`~dipperdyn.stress.cache.FieldCache` or a directory.
+        label: what the entry is of, shown by ``dipperdyn cache info`` (not part of the key).
+
+    Returns:
+        (total :class:`~dipperdyn.fatigue.counting.Cycles`, per-block list, read from the cache).
+    """
+    store = _store(cache)
+    if store is None:
+        return (*count_sequence_blocks(reversals, sequence, block, residue), False)
+    key, parts = count_key(reversals, sequence, block, residue)
+    hit = store.get(KIND, key)
+    if hit is not None:
+        return (*_unpack(hit), True)
+    with store.lock(KIND, key):
+        hit = store.get(KIND, key)  # another process may have counted it meanwhile
+        if hit is not None:
+            return (*_unpack(hit), True)
+        total, blocks = count_sequence_blocks(reversals, sequence, block, residue)
+        store.put(KIND, key, _pack(total, blocks), {**parts, "site": label})
+    return total, blocks, False
