@@ -81,34 +81,30 @@ def newman_raju_factors(a, c, t, b, phi, *, max_a_t: float = 0.8) -> NewmanRajuF
     s = np.sin(phi)
     co = np.cos(phi)
     small = ac <= 1.0
+
+    def pick(lo, hi):  # np.where(small, lo(), hi()), evaluating only the branch that is used
+        if small.all():
+            return np.asarray(lo(), float) * np.ones_like(ac)
+        if not small.any():
+            return np.asarray(hi(), float) * np.ones_like(ac)
+        return np.where(small, lo(), hi())
+
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        M1 = np.where(small, 1.13 - 0.09 * ac, np.sqrt(ca) * (1.0 + 0.04 * ca))
-        M2 = np.where(small, -0.54 + 0.89 / (0.2 + ac), 0.2 * ca**4)
-        M3 = np.where(small, 0.5 - 1.0 / (0.65 + ac) + 14.0 * (1.0 - np.minimum(ac, 1.0)) ** 24, -0.11 * ca**4)
-        g = np.where(
-            small,
-            1.0 + (0.1 + 0.35 * at**2) * (1.0 - s) ** 2,
-            1.0 + (0.1 + 0.35 * ca * at**2) * (1.0 - s) ** 2,
-        )
-        f_phi = np.where(
-            small,
-            (ac**2 * co**2 + s**2) ** 0.25,
-            (ca**2 * s**2 + co**2) ** 0.25,
-        )
+        M1 = pick(lambda: 1.13 - 0.09 * ac, lambda: np.sqrt(ca) * (1.0 + 0.04 * ca))
+        M2 = pick(lambda: -0.54 + 0.89 / (0.2 + ac), lambda: 0.2 * ca**4)
+        M3 = pick(lambda: 0.5 - 1.0 / (0.65 + ac) + 14.0 * (1.0 - np.minimum(ac, 1.0)) ** 24,
+                  lambda: -0.11 * ca**4)
+        g = pick(lambda: 1.0 + (0.1 + 0.35 * at**2) * (1.0 - s) ** 2,
+                 lambda: 1.0 + (0.1 + 0.35 * ca * at**2) * (1.0 - s) ** 2)
+        f_phi = pick(lambda: (ac**2 * co**2 + s**2) ** 0.25, lambda: (ca**2 * s**2 + co**2) ** 0.25)
         f_w = np.sqrt(1.0 / np.cos(np.pi * c / (2.0 * b) * np.sqrt(at)))
         Q = shape_factor_q(ac)
-        p = np.where(small, 0.2 + ac + 0.6 * at, 0.2 + ca + 0.6 * at)
-        H1 = np.where(
-            small,
-            1.0 - 0.34 * at - 0.11 * ac * at,
-            1.0 + (-0.04 - 0.41 * ca) * at + (0.55 - 1.93 * ca**0.75 + 1.38 * ca**1.5) * at**2,
-        )
-        G21 = np.where(small, -1.22 - 0.12 * ac, -2.11 + 0.77 * ca)
-        G22 = np.where(
-            small,
-            0.55 - 1.05 * ac**0.75 + 0.47 * ac**1.5,
-            0.55 - 0.72 * ca**0.75 + 0.14 * ca**1.5,
-        )
+        p = pick(lambda: 0.2 + ac + 0.6 * at, lambda: 0.2 + ca + 0.6 * at)
+        H1 = pick(lambda: 1.0 - 0.34 * at - 0.11 * ac * at,
+                  lambda: 1.0 + (-0.04 - 0.41 * ca) * at + (0.55 - 1.93 * ca**0.75 + 1.38 * ca**1.5) * at**2)
+        G21 = pick(lambda: -1.22 - 0.12 * ac, lambda: -2.11 + 0.77 * ca)
+        G22 = pick(lambda: 0.55 - 1.05 * ac**0.75 + 0.47 * ac**1.5,
+                   lambda: 0.55 - 0.72 * ca**0.75 + 0.14 * ca**1.5)
         H2 = 1.0 + G21 * at + G22 * at**2
         H = H1 + (H2 - H1) * s**p
     F = (M1 + M2 * at**2 + M3 * at**4) * g * f_phi * f_w
