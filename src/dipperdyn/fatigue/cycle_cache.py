@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from .counting import Cycles, count_sequence_blocks
+from .sn import FatigueInputError
 
 __all__ = ["KIND", "count_key", "counted_blocks"]
 
@@ -81,16 +82,6 @@ def _unpack(a: dict) -> tuple[Cycles, list]:
     return Cycles(a["start"], a["end"], a["count"], v), blocks
 
 
-def _store(cache):
-    from ..stress.cache import FieldCache, default_cache
-
-    if cache is None:
-        return default_cache()
-    if cache is False:
-        return None
-    return cache if isinstance(cache, FieldCache) else FieldCache(cache)
-
-
 def counted_blocks(reversals, sequence, block: int, residue: str = "repeat", *, cache=None,
                    label: str = "") -> tuple[Cycles, list, bool]:
     """:func:`~dipperdyn.fatigue.counting.count_sequence_blocks` read from the cache, or counted
@@ -105,7 +96,13 @@ def counted_blocks(reversals, sequence, block: int, residue: str = "repeat", *, 
     Returns:
         (total :class:`~dipperdyn.fatigue.counting.Cycles`, per-block list, read from the cache).
     """
-    store = _store(cache)
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
+    if residue not in ("repeat", "half"):
+        raise FatigueInputError(f"residue must be 'repeat' or 'half', got {residue!r}")
+    from ..stress.unit_cache import resolve_cache
+
+    store = resolve_cache(cache)
     if store is None:
         return (*count_sequence_blocks(reversals, sequence, block, residue), False)
     key, parts = count_key(reversals, sequence, block, residue)

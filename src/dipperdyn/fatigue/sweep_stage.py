@@ -107,7 +107,7 @@ def assess_on_runner(histories: DutyHistories, sequence, options: FatigueOptions
     :func:`dipperdyn.sweep.runner.run` (``workers``: its worker processes, 0 in this process,
     None the number of cores). Same result as :func:`assess`; ``cache`` as there (the workers
     are told this process's choice: a disabled cache stays disabled in them)."""
-    from ..stress.cache import FieldCache, enabled
+    from ..stress.unit_cache import resolve_cache
     from ..sweep import runner
     from ..sweep.spec import parse_spec
 
@@ -116,8 +116,8 @@ def assess_on_runner(histories: DutyHistories, sequence, options: FatigueOptions
     tmp = Path(tempfile.mkdtemp(prefix="dipperdyn-fatigue-"))
     try:
         job = tmp / JOB_FILE
-        where = (str(cache.root) if isinstance(cache, FieldCache) else
-                 False if cache is False or (cache is None and not enabled()) else cache)
+        store = resolve_cache(cache)  # resolved here: the workers get this process's choice
+        where = False if store is None else store
         job.write_bytes(pickle.dumps((histories, seq, options, source, where), protocol=pickle.HIGHEST_PROTOCOL))
         spec = parse_spec({"stage": STAGE.name, "options": {"job": str(job)},
                            "axes": {"site": list(range(len(histories.sites)))}},

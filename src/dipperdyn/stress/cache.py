@@ -171,7 +171,7 @@ class FieldCache:
             return None
         try:
             meta = json.loads(meta_p.read_text(encoding="utf-8"))
-            ok = (meta.get("key") == key and meta.get("format") == FORMAT_VERSION
+            ok = (isinstance(meta, dict) and meta.get("key") == key and meta.get("format") == FORMAT_VERSION
                   and data_p.stat().st_size == meta.get("size")
                   and file_sha256(data_p) == meta.get("sha256"))
             if ok:
@@ -189,14 +189,19 @@ class FieldCache:
     # --- writing ----------------------------------------------------------------------------
     @contextlib.contextmanager
     def lock(self, kind: str, key: str) -> Iterator[None]:
-        """Exclusive lock of entry (kind, key) across processes while building it."""
-        self.root.mkdir(parents=True, exist_ok=True)
+        """Exclusive lock of entry (kind, key) across processes while building it. Where the
+        lock cannot be taken (no ``fcntl``, or a directory that cannot be written) the build goes
+        on unlocked: the atomic rename still lets exactly one entry win, and :meth:`put` then
+        fails quietly (the cache only accelerates)."""
         try:
             import fcntl
-        except ImportError:  # pragma: no cover - not POSIX: the atomic rename still protects
+
+            self.root.mkdir(parents=True, exist_ok=True)
+            fh = open(self.root / f"{kind}-{key}.lock", "a+b")
+        except (ImportError, OSError):
             yield
             return
-        with open(self.root / f"{kind}-{key}.lock", "a+b") as fh:
+        with fh:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
             try:
                 yield
@@ -206,11 +211,14 @@ class FieldCache:
     def put(self, kind: str, key: str, arrays: Mapping[str, np.ndarray], meta: Mapping) -> bool:
         """Store ``arrays`` as entry (kind, key); ``False`` if another writer got there first or
         the disk refused (the cache is an accelerator: a failed write is not an error)."""
-        self.root.mkdir(parents=True, exist_ok=True)
         final = self._entry(kind, key)
-        if final.is_dir():
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            if final.is_dir():
+                return False
+            tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{kind}-", dir=self.root))
+        except OSError:
             return False
-        tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{kind}-", dir=self.root))
         try:
             data_p = tmp / "arrays.npz"
             with open(data_p, "wb") as fh:
