@@ -17,7 +17,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["Page", "FigureJob", "draw_figures"]
+__all__ = ["Page", "FigureJob", "draw_figures", "figure_processes", "idle_cores"]
 
 
 class FigureJob:
@@ -39,10 +39,34 @@ def _share(jobs: list[FigureJob], n: int) -> list[list[FigureJob]]:
     return lists
 
 
+def idle_cores(interval: float = 0.05) -> float | None:
+    """Cores idle right now [-]: the idle share of the system's processor time over
+    ``interval`` [s] (``/proc/stat``) times the cores; None where that cannot be read. Unlike the
+    one-minute load average this does not remember a run that has just ended."""
+    import time
+
+    def sample():
+        with open("/proc/stat", encoding="ascii") as fh:
+            f = [float(x) for x in fh.readline().split()[1:]]
+        return f[3] + (f[4] if len(f) > 4 else 0.0), sum(f[:8])
+
+    try:
+        i0, t0 = sample()
+        time.sleep(interval)
+        i1, t1 = sample()
+    except (OSError, ValueError, IndexError):
+        return None
+    if t1 <= t0:
+        return None
+    return (i1 - i0) / (t1 - t0) * (os.cpu_count() or 1)
+
+
 def figure_processes() -> int:
     """Processes that draw a page's queued figures: 2 where ``os.fork`` exists, at least two
-    cores are available to this process and one of them is idle (one-minute load average at
-    most cores - 1: on a busy machine a second process only adds its own imports), else 1.
+    cores are available to this process and, besides its own, most of another is idle now
+    (:func:`idle_cores`, sampled while this process waits, so counting its own core: at least
+    1.6; where it cannot be measured, the one-minute load average at most cores - 1): on a busy
+    machine a second process only competes with the first. Else 1.
     ``DIPPERDYN_FIGURE_PROCESSES=1`` or ``=2`` decides instead."""
     env = os.environ.get("DIPPERDYN_FIGURE_PROCESSES", "").strip()
     if not hasattr(os, "fork") or env == "1":
@@ -53,16 +77,26 @@ def figure_processes() -> int:
         cores = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         cores = os.cpu_count() or 1
+    if cores < 2:
+        return 1
+    free = idle_cores()
+    if free is not None:
+        return 2 if free >= 1.6 else 1
     try:
-        idle = os.getloadavg()[0] <= cores - 1
+        return 2 if os.getloadavg()[0] <= cores - 1 else 1
     except OSError:
-        idle = True
-    return 2 if cores >= 2 and idle else 1
+        return 2
 
 
 def _fork_drawing(jobs: list[FigureJob]) -> int:
-    """Fork a child that draws ``jobs`` and exits (0: all drawn); returns its pid."""
+    """Fork a child that draws ``jobs`` and exits (0: all drawn); returns its pid. Matplotlib is
+    imported first, so that the child and this process do not each import it."""
     import sys
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401
 
     sys.stdout.flush()
     sys.stderr.flush()

@@ -321,7 +321,11 @@ def assess(histories, sequence, options: FatigueOptions = FatigueOptions(), sour
                 ref = histories.reference.get(site.name)
                 if ref is not None and ref.membrane + ref.bending > 0 and site.crack is not None:
                     dk = newman_raju_delta_k(crack, stress=ref)
-                    ca = paris_life(dk, c0, a_crit, options.paris_C, options.paris_m).cycles / options.cycles_per_day
+                    # rtol 1e-8: the switch of the governing front point is a kink that the
+                    # Gauss-Legendre panels resolve slowly; 1e-8 of the days is far below a day
+                    # and an eighth of the panels 1e-10 takes
+                    ca = paris_life(dk, c0, a_crit, options.paris_C, options.paris_m,
+                                    rtol=1e-8).cycles / options.cycles_per_day
         out.append(SiteFatigue(site.name, site.kind, curve.detail_class, site.thickness, cyc, dpd, dti,
                                eq, n_day, by_mat, by_ph, growth, a_crit, how, ca, "; ".join(note)))
     return FatigueResult(tuple(out), tuple(histories.variants), options, len(seq), days, source,

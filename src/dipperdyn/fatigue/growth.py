@@ -203,11 +203,17 @@ def days_to_size_ordered(c0: float, c1: float, blocks, block_days, average: Grow
 
         def g(c: float) -> float:
             k0, k1, k2, k3 = k_one(c)
-            dk = np.maximum(np.maximum(k0 * dm + k1 * db, k2 * dm + k3 * db), 0.0)
-            r = C * (dk * f) ** m
+            dk = k0 * dm
+            dk += k1 * db
+            other = k2 * dm
+            other += k3 * db
+            np.maximum(dk, other, out=dk)
+            np.maximum(dk, 0.0, out=dk)
             if dk_th is not None:
-                r = np.where(dk >= dk_th, r, 0.0)
-            return float(r @ n)
+                dk[dk < dk_th] = 0.0
+            dk *= f
+            dk **= m
+            return C * float(dk @ n)
 
         return g
 
