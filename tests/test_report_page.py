@@ -74,3 +74,33 @@ def test_background_figures_are_waited_for(tmp_path: Path):
     html = page.write("t").read_text()
     assert html.count("data:image/png;base64,") == 3
     assert all((tmp_path / "figures" / n).is_file() for n in ("a.png", "b.png", "c.png"))
+
+
+@needs_fork
+def test_this_process_takes_over_figures_the_child_has_not_started(tmp_path: Path):
+    # the child's first figure is slow: by the time the page is written this process has taken
+    # the later ones of the child's list; every figure is drawn exactly once, by one process
+    log = tmp_path / "log"
+    log.mkdir()
+
+    def job(k, slow=0.0):
+        def draw(path):
+            import time
+
+            time.sleep(slow)
+            _line(k)(path)
+            (log / f"{k}-{os.getpid()}").touch()
+        return draw
+
+    page = Page(tmp_path)
+    page.plot(job(1, slow=1.5), "a.png", "first")
+    for k in (2, 3, 4):
+        page.plot(job(k), f"f{k}.png", f"figure {k}")
+    page.draw_in_background(processes=2)
+    page.plot(job(5), "e.png", "queued later")
+    page.write("t")
+    drawn = sorted(p.name.split("-") for p in log.iterdir())
+    assert sorted(int(k) for k, _ in drawn) == [1, 2, 3, 4, 5]  # once each
+    mine = {int(k) for k, pid in drawn if int(pid) == os.getpid()}
+    assert 5 in mine and 1 not in mine and {2, 3, 4} & mine
+    assert all((tmp_path / "figures" / n).is_file() for n in ("a.png", "f2.png", "f3.png", "f4.png", "e.png"))

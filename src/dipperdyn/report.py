@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from .defaults import CYCLES_PER_DAY, PARIS_C, PARIS_M
 
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +23,39 @@ from .report_page import Page
 from .report_sections import Comparison
 
 __all__ = ["ReportResult", "Comparison", "run_report"]
+
+
+def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model):
+    """The report's fatigue assessment started in a forked process
+    (:func:`dipperdyn.background.fork_call`) where the unit stress fields can be read from the
+    cache: it does not depend on what the chain computes (the material, C0 and crack of the
+    report), so it runs beside the chain on a second core. None where that cannot help (one
+    core, the cache off); the child declines without computing if the fields are not in the
+    cache yet (the chain is about to build them), and the report then assesses in process. The
+    child's result is used only if it read the entry the chain's stress model has (the same
+    key): the page is the same either way."""
+    from .stress.cache import CacheMiss, enabled
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    if cores < 2 or not enabled():
+        return None
+    from .background import fork_call
+
+    def work():
+        from .fatigue import run_fatigue
+        from .fatigue.pipeline import stress_model
+        from .stress.superposition import one_blas_thread
+
+        kw = {} if mesh_size is None else {"mesh_size": mesh_size}
+        with one_blas_thread():
+            m = stress_model(shovel, cache_only=True, **kw)
+            return m.cache_key, run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=m,
+                                            load_model=load_model, hot_spots=5).result
+
+    return fork_call(work, declines=(CacheMiss,))
 
 
 @dataclass(frozen=True)
@@ -94,11 +128,17 @@ def run_report(
 
     t0 = time.perf_counter()
     mat = load_material(material)
-    res = run_chain(shovel, crack, a0, a_critical=a_critical, material=mat, c0=c0, model=model,
+    background = _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, model) if fatigue else None
+    try:
+        res = run_chain(shovel, crack, a0, a_critical=a_critical, material=mat, c0=c0, model=model,
                     mesh_size=mesh_size, stress_steps=stress_steps, dt=dt,
                     cycles_per_day=cycles_per_day, paris=paris, k_ic=k_ic,
                     n_monte_carlo=n_monte_carlo, p_limit=p_limit, submodel=submodel,
                     hotspots=True, progress=progress)
+    except BaseException:
+        if background is not None:
+            background.cancel()
+        raise
     timings = {"chain": time.perf_counter() - t0}
     from .stress.superposition import one_blas_thread
 
@@ -118,12 +158,21 @@ def run_report(
         page.draw_in_background()
         fat = None
         if fatigue and res.stress is not None:
+            from .background import NOT_DONE
             from .fatigue import run_fatigue
 
             t1 = time.perf_counter()
-            fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
-                              load_model=model, hot_spots=5, progress=progress).result
+            got = background.result() if background is not None else NOT_DONE
+            # used only if the child read the very unit fields the chain used
+            same = got is not NOT_DONE and got[0] is not None and got[0] == res.stress.model.cache_key
+            fat = got[1] if same else NOT_DONE
+            timings["fatigue_in_background"] = float(same)
+            if fat is NOT_DONE:
+                fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
+                                  load_model=model, hot_spots=5, progress=progress).result
             timings["fatigue"] = time.perf_counter() - t1
+        elif background is not None:
+            background.cancel()
         R.hotspot_section(page, res)
         if res.hotspots is not None:  # the hot-spot stress history for the fatigue stage
             res.hotspots.to_dataframe().to_csv(out / "stress" / "hotspots.csv", index=False)

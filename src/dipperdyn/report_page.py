@@ -88,9 +88,32 @@ def figure_processes() -> int:
         return 2
 
 
-def _fork_drawing(jobs: list[FigureJob]) -> int:
-    """Fork a child that draws ``jobs`` and exits (0: all drawn); returns its pid. Matplotlib is
-    imported first, so that the child and this process do not each import it."""
+class _Claims:
+    """Which process draws a shared figure: the first to create ``<dir>/<index>`` (``O_EXCL``,
+    atomic) takes it, so a child and this process can draw one list from its two ends."""
+
+    def __init__(self) -> None:
+        self.dir = Path(tempfile.mkdtemp(prefix="dipperdyn-figures-"))
+
+    def take(self, index: int) -> bool:
+        try:
+            os.close(os.open(self.dir / str(index), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            return False
+        except OSError:  # no claim possible: draw it (the PNG is the same whoever draws it)
+            return True
+        return True
+
+    def remove(self) -> None:
+        import shutil
+
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _fork_drawing(jobs: list[FigureJob], claims: _Claims | None = None) -> int:
+    """Fork a child that draws ``jobs`` (those of them it can claim, with ``claims``) and exits
+    (0: all drawn); returns its pid. Matplotlib is imported first, so that the child and this
+    process do not each import it."""
     import sys
 
     import matplotlib
@@ -104,8 +127,9 @@ def _fork_drawing(jobs: list[FigureJob]) -> int:
     if pid == 0:  # the child: draw, then leave without running the parent's exit handlers
         code = 0
         try:
-            for j in jobs:
-                j.draw(j.path)
+            for i, j in enumerate(jobs):
+                if claims is None or claims.take(i):
+                    j.draw(j.path)
         except BaseException:  # noqa: BLE001 - reported by the parent, which draws it again
             code = 1
         finally:
@@ -152,7 +176,7 @@ class Page:
         self.sections: list[str] = []
         self.figures: list[Path] = []
         self.jobs: list[FigureJob] = []
-        self._background: list[tuple[int, list[FigureJob]]] = []
+        self._background: tuple[int, list[FigureJob], _Claims] | None = None
 
     def section(self, title: str) -> None:
         self.parts.append(f'<h2 id="s{len(self.sections)}">{html.escape(title)}</h2>')
@@ -206,25 +230,37 @@ class Page:
         self.parts.append(f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>')
 
     def draw(self, processes: int | None = None) -> None:
-        """Draw the queued figures now (:func:`draw_figures`) and wait for those drawn in the
-        background."""
+        """Draw the queued figures now and wait for those drawn in the background. With a
+        drawing child (:meth:`draw_in_background`) this process draws the figures queued since,
+        then takes the child's figures it has not started, from the end of its list (so the two
+        finish together); else :func:`draw_figures`."""
         jobs, self.jobs = self.jobs, []
-        try:
+        background, self._background = self._background, None
+        if background is None:
             draw_figures(jobs, processes)
+            return
+        pid, shared, claims = background
+        try:
+            for j in jobs:
+                j.draw(j.path)
+            for i in reversed(range(len(shared))):
+                if claims.take(i):
+                    shared[i].draw(shared[i].path)
         finally:
-            background, self._background = self._background, []
-            for pid, done in background:
-                _join(pid, done)
+            _join(pid, shared)
+            claims.remove()
 
     def draw_in_background(self, processes: int | None = None) -> None:
         """Start drawing the figures queued so far in a forked process while this one goes on
-        (computing the next sections); :meth:`write` waits for it. Where only one process is
-        used (:func:`figure_processes`), they are drawn when the page is written."""
+        (computing the next sections); :meth:`write` waits for it, and this process takes over
+        those it has not started by then. Where only one process is used
+        (:func:`figure_processes`), they are drawn when the page is written."""
         processes = figure_processes() if processes is None else int(processes)
-        if processes < 2 or not self.jobs:
+        if processes < 2 or not self.jobs or self._background is not None:
             return
         jobs, self.jobs = self.jobs, []
-        self._background.append((_fork_drawing(jobs), jobs))
+        claims = _Claims()
+        self._background = (_fork_drawing(jobs, claims), jobs, claims)
 
     def write(self, title: str) -> Path:
         self.draw()

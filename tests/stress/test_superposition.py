@@ -1,6 +1,7 @@
 """The blocked superposition of the cells' von Mises stress against the direct formula."""
 
 import numpy as np
+import pytest
 
 from dipperdyn.stress.postprocess import von_mises
 from dipperdyn.stress.superposition import CELL_BLOCK, cell_von_mises
@@ -26,3 +27,17 @@ def test_cell_von_mises_pure_shear_closed_form():
     C = np.array([[2.0], [-0.5]])
     np.testing.assert_allclose(cell_von_mises(S, C), np.sqrt(3.0) * np.abs(C) * np.ones((1, 2)),
                                rtol=1e-15)
+
+
+@pytest.mark.parametrize("threads", ["2", "3"])
+def test_threads_give_the_same_bits(threads, monkeypatch):
+    # the threads take whole runs of the same blocks: the result is bit-identical to one thread
+    from dipperdyn.stress.superposition import CELL_BLOCK, cell_von_mises
+
+    rng = np.random.default_rng(41)
+    S = rng.normal(size=(70 * CELL_BLOCK + 5, 8, 6, 5)) * 1e6
+    C = rng.normal(size=(9, 5))
+    monkeypatch.setenv("DIPPERDYN_SUPERPOSITION_THREADS", "1")
+    one = cell_von_mises(S, C)
+    monkeypatch.setenv("DIPPERDYN_SUPERPOSITION_THREADS", threads)
+    assert np.array_equal(cell_von_mises(S, C), one)

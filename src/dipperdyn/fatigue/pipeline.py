@@ -39,9 +39,11 @@ class FatigueRun:
     skipped: dict
 
 
-def stress_model(shovel, mesh_size: float = 0.12, progress: bool = False):
+def stress_model(shovel, mesh_size: float = 0.12, progress: bool = False, cache_only: bool = False):
     """The shovel's :class:`~dipperdyn.stress.dig_stress.DipperStressModel` at ``mesh_size``
-    [m], body force matched to the dynamics' dipper mass (as :func:`dig_stress`)."""
+    [m], body force matched to the dynamics' dipper mass (as :func:`dig_stress`).
+    ``cache_only``: read the unit fields from the cache or raise
+    :class:`~dipperdyn.stress.cache.CacheMiss` (never solve)."""
     from ..errors import require
 
     require("sfepy", "stress")
@@ -52,7 +54,7 @@ def stress_model(shovel, mesh_size: float = 0.12, progress: bool = False):
     g = load_dipper_geometry(params=shovel.params)
     mesh = mesh_dipper(g, size=mesh_size, progress=progress)
     rho = float(shovel.params.dipper_mass) / mesh.geometry.volume
-    return DipperStressModel(mesh, body_density=rho, progress=progress)
+    return DipperStressModel(mesh, body_density=rho, progress=progress, cache_only=cache_only)
 
 
 def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float | None = None,

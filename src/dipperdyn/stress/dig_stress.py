@@ -89,10 +89,13 @@ class DipperStressModel:
         cache: ``None`` the default cache of unit fields (:mod:`~dipperdyn.stress.unit_cache`),
             ``False`` none, or a :class:`~dipperdyn.stress.cache.FieldCache`. After
             construction ``cache_hit`` says whether the fields were read back.
+        cache_only: only read the unit fields from the cache; raise
+            :class:`~dipperdyn.stress.cache.CacheMiss` instead of solving where they are not there.
     """
 
     def __init__(self, dipper_mesh, steel: Steel = Steel(), order: int = 2, solver: str = "auto",
-                 body_density: float | None = None, progress: bool = False, cache=None):
+                 body_density: float | None = None, progress: bool = False, cache=None,
+                 cache_only: bool = False):
         from .unit_cache import load_or_build_units
 
         self.dm = dipper_mesh
@@ -108,7 +111,7 @@ class DipperStressModel:
         self.teeth = list(dipper_mesh.teeth)
         self.lines = None  # stress classification lines once computed (classification_lines)
         self.cache_hit, self.cache_key = False, None
-        load_or_build_units(self, cache)
+        load_or_build_units(self, cache, build=not cache_only)
 
     def build(self) -> None:
         """Assemble, load, factorize and solve the unit cases (the uncached path)."""
@@ -387,9 +390,21 @@ class DipperStressModel:
     def linearized_history(self, C: np.ndarray) -> dict[str, np.ndarray]:
         """Largest linearized (membrane + bending) von Mises [Pa] per plate for each step row of
         ``C``, and ``"plates"``: the largest over all plates."""
-        out = {}
-        for comp, lines in self.classification_lines().items():
-            out[comp] = lines.von_mises(C).max(axis=1) if len(lines.positions) else np.zeros(len(C))
+        from concurrent.futures import ThreadPoolExecutor
+
+        from .superposition import superposition_threads
+
+        def one(lines):
+            return lines.von_mises(C).max(axis=1) if len(lines.positions) else np.zeros(len(C))
+
+        plates = self.classification_lines()
+        n_lines = sum(len(v.positions) for v in plates.values())
+        threads = min(superposition_threads(n_lines), len(plates))  # the plates in threads
+        if threads > 1:  # (einsum and the von Mises ufuncs release the GIL; same values)
+            with ThreadPoolExecutor(threads, thread_name_prefix="dipperdyn-lines") as pool:
+                out = dict(zip(plates, pool.map(one, plates.values())))
+        else:
+            out = {comp: one(lines) for comp, lines in plates.items()}
         out["plates"] = np.max(np.stack(list(out.values())), axis=0)
         return out
 

@@ -12,7 +12,7 @@ from typing import Iterator
 
 import numpy as np
 
-__all__ = ["CELL_BLOCK", "cell_von_mises", "one_blas_thread"]
+__all__ = ["CELL_BLOCK", "cell_von_mises", "one_blas_thread", "superposition_threads"]
 
 
 @contextlib.contextmanager
@@ -67,10 +67,38 @@ def cell_von_mises(S: np.ndarray, C: np.ndarray, progress: bool = False) -> np.n
 
         bar = tqdm(total=nc, desc="superposing steps", unit="cell")
     with one_blas_thread():
-        _blocks(S, CT, out, bar)
+        threads = superposition_threads(nc)
+        if threads < 2:
+            _blocks(S, CT, out, bar)
+        else:  # contiguous runs of whole blocks, one per thread: the same blocks, so the same bits
+            from concurrent.futures import ThreadPoolExecutor
+
+            n_blk = -(-nc // CELL_BLOCK)
+            cuts = [CELL_BLOCK * (n_blk * i // threads) for i in range(threads + 1)]
+            with ThreadPoolExecutor(threads, thread_name_prefix="dipperdyn-superpose") as pool:
+                jobs = [pool.submit(_blocks, S[a:b], CT, out[:, a:b], bar)
+                        for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
+                for j in jobs:
+                    j.result()
     if bar is not None:
         bar.close()
     return out
+
+
+def superposition_threads(n_cells: int) -> int:
+    """Threads for :func:`cell_von_mises`: the CPUs this process may use (at most 4), one for
+    fewer than 64 blocks of cells. NumPy's matrix products and ufuncs release the GIL, and each
+    thread takes its own run of blocks (``DIPPERDYN_SUPERPOSITION_THREADS`` overrides)."""
+    import os
+
+    env = os.environ.get("DIPPERDYN_SUPERPOSITION_THREADS", "").strip()
+    if env.isdigit() and int(env) >= 1:
+        return int(env)
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        n = os.cpu_count() or 1
+    return 1 if n_cells < 64 * CELL_BLOCK else max(1, min(4, n))
 
 
 def _blocks(S: np.ndarray, CT: np.ndarray, out: np.ndarray, bar) -> None:

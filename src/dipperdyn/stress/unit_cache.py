@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import FieldCache, array_digest, content_key, default_cache
+from .cache import CacheMiss, FieldCache, array_digest, content_key, default_cache
 
 __all__ = ["unit_fields_key", "mesh_key", "load_or_build_units", "cached_dipper_mesh",
            "LazyStaticModel", "code_digest", "resolve_cache"]
@@ -209,17 +209,22 @@ def _restore_units(model, a: dict) -> None:
     model.model = LazyStaticModel(model, a)
 
 
-def load_or_build_units(model, cache) -> None:
+def load_or_build_units(model, cache, build: bool = True) -> None:
     """Fill ``model`` (a :class:`~.dig_stress.DipperStressModel`) from the cache, or build it
-    (:meth:`~.dig_stress.DipperStressModel.build`) and store it."""
+    (:meth:`~.dig_stress.DipperStressModel.build`) and store it. ``build=False``: only read;
+    :class:`~.cache.CacheMiss` where the entry is not there (or the cache is off)."""
     store = resolve_cache(cache)
     if store is None or not isinstance(model.solver_name, str):
+        if not build:
+            raise CacheMiss("the unit fields are not read from a cache")
         model.build()
         return
     key, parts = unit_fields_key(model)
     model.cache_key = key
     t0 = time.perf_counter()
     arrays = store.get("units", key)
+    if arrays is None and not build:
+        raise CacheMiss(f"no unit-field entry {key[:16]} in {store.root}")
     if arrays is None:
         with store.lock("units", key):  # a second builder waits here, then reads
             arrays = store.get("units", key)

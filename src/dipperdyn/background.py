@@ -1,0 +1,94 @@
+"""A computation in a forked process while this one goes on (:func:`fork_call`).
+
+The report assesses the fatigue of the dipper under the shipped duty, which depends on the
+shovel, the duty and the dipper's unit stress fields, not on the material, C0 or crack the
+report is about; with the unit fields in the cache it can run on the second core while this
+process runs the chain. The child only writes its result (pickled to a temporary file) and
+exits; where it fails, or cannot start, :meth:`Background.result` says so and the caller
+computes in process, so an error is raised there as usual and the result is the same either
+way.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["Background", "fork_call", "NOT_DONE"]
+
+NOT_DONE = object()
+"""What :meth:`Background.result` returns when the child gave no result."""
+
+_MISS = 3  # exit status of a child whose work declined (e.g. a cache entry it needs is absent)
+
+
+class Background:
+    """A forked child computing ``fn()``; :meth:`result` waits for it."""
+
+    def __init__(self, pid: int, path: Path):
+        self.pid, self.path, self._done = pid, path, False
+
+    def result(self) -> Any:
+        """``fn()``'s value, or :data:`NOT_DONE` if the child failed or declined."""
+        if self._done:
+            return NOT_DONE
+        self._done = True
+        _, status = os.waitpid(self.pid, 0)
+        try:
+            if os.waitstatus_to_exitcode(status) != 0 or not self.path.is_file():
+                return NOT_DONE
+            with open(self.path, "rb") as fh:
+                return pickle.load(fh)
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+            return NOT_DONE
+        finally:
+            self.path.unlink(missing_ok=True)
+
+    def cancel(self) -> None:
+        """Stop the child (if it still runs) and forget its result."""
+        if self._done:
+            return
+        self._done = True
+        import signal
+
+        try:
+            os.kill(self.pid, signal.SIGTERM)
+            os.waitpid(self.pid, 0)
+        except (ProcessLookupError, ChildProcessError):
+            pass
+        self.path.unlink(missing_ok=True)
+
+
+def fork_call(fn: Callable[[], Any], declines: tuple[type[BaseException], ...] = ()) -> Background | None:
+    """Run ``fn()`` in a forked child; None where ``os.fork`` does not exist. An exception of
+    ``declines`` in the child ends it quietly (the caller computes in process); any other ends
+    it too, and the caller's own call raises it."""
+    if not hasattr(os, "fork"):
+        return None
+    import sys
+
+    fd, name = tempfile.mkstemp(prefix="dipperdyn-background-", suffix=".pkl")
+    os.close(fd)
+    path = Path(name)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: compute, write, leave without the parent's exit handlers
+        code = 1
+        try:
+            value = fn()
+            tmp = path.with_suffix(".part")
+            with open(tmp, "wb") as fh:
+                pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
+            os.replace(tmp, path)
+            code = 0
+        except declines:
+            code = _MISS
+        except BaseException:  # noqa: BLE001 - the parent computes again and raises it
+            code = 1
+        finally:
+            os._exit(code)
+    return Background(pid, path)

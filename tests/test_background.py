@@ -1,0 +1,72 @@
+"""Work in a forked process (dipperdyn.background) and the report's fatigue assessment beside
+the chain: the child's result is the in-process one, bit for bit."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+
+from dipperdyn.background import NOT_DONE, fork_call
+
+needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+
+
+class _Declined(LookupError):
+    pass
+
+
+@needs_fork
+def test_the_childs_value_comes_back():
+    bg = fork_call(lambda: {"pid": os.getpid(), "x": [1.5, 2.5]})
+    got = bg.result()
+    assert got["x"] == [1.5, 2.5] and got["pid"] != os.getpid()
+    assert bg.result() is NOT_DONE  # a result is handed out once
+
+
+@needs_fork
+def test_a_declining_or_failing_child_gives_no_result():
+    def declines():
+        raise _Declined("not in the cache")
+
+    def fails():
+        raise ValueError("broken")
+
+    assert fork_call(declines, declines=(_Declined,)).result() is NOT_DONE
+    assert fork_call(fails, declines=(_Declined,)).result() is NOT_DONE
+
+
+@needs_fork
+def test_cancel_stops_the_child():
+    bg = fork_call(lambda: time.sleep(60))
+    t0 = time.perf_counter()
+    bg.cancel()
+    assert time.perf_counter() - t0 < 10
+    assert not bg.path.exists()
+    assert bg.result() is NOT_DONE
+
+
+@needs_fork
+def test_report_fatigue_in_background_equals_in_process():
+    # the report's fatigue started beside the chain reads the cached unit fields of the chain's
+    # model and returns the very assessment run_fatigue gives in process (rows equal exactly)
+    pytest.importorskip("sfepy")
+    from dipperdyn import Shovel
+    from dipperdyn.fatigue import run_fatigue
+    from dipperdyn.fatigue.pipeline import stress_model
+    from dipperdyn.report import _fatigue_in_background
+    from dipperdyn.stress.superposition import one_blas_thread
+
+    shovel = Shovel.from_preset()
+    model = stress_model(shovel, 0.4)  # builds the coarse entry if it is not cached yet
+    bg = _fatigue_in_background(shovel, None, None, 0.4, "dipperdyn")
+    if bg is None:
+        pytest.skip("one core or the cache off: the report assesses in process")
+    got = bg.result()
+    assert got is not NOT_DONE
+    key, res = got
+    assert key == model.cache_key
+    with one_blas_thread():
+        ref = run_fatigue(shovel, model=model, hot_spots=5).result
+    assert res.rows() == ref.rows()
