@@ -4,7 +4,8 @@
 -> dipper stress -> site stress -> SIF -> life -> inspection interval) and renders it: it writes
 ``DIR/index.html`` (figures embedded as base64 PNG, no network), the figures as PNG files,
 ``DIR/dig_cycle.csv``, the stress outputs (with ``stress/hotspots.csv``, the IIW hot-spot
-stress per step at every weld-toe station), ``DIR/life.json`` (the schema of ``dipperdyn life``,
+stress per step at every weld-toe station), ``DIR/fatigue.csv`` (the fatigue section's sites:
+the columns of ``dipperdyn fatigue``'s ``hot_spots.csv``), ``DIR/life.json`` (the schema of ``dipperdyn life``,
 :data:`dipperdyn.chain.LIFE_SCHEMA`) and ``DIR/comparison.csv`` (the "dissertation vs
 dipperdyn" table). Every dipperdyn number in the comparison table is read from a computed
 result object; the dissertation's numbers are quoted with their section.
@@ -180,6 +181,7 @@ def run_report(
         R.life_sections(page, comps, res)
         if fat is not None:
             R.fatigue_report_section(page, fat)
+            fat.dataframe().to_csv(out / "fatigue.csv", index=False, float_format="%.6g")
         res.growth.to_dataframe().to_csv(out / "life.csv", index=False)
         write_life_json(res, out / "life.json")
         page.section("Dissertation vs dipperdyn")

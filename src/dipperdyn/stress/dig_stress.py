@@ -390,21 +390,9 @@ class DipperStressModel:
     def linearized_history(self, C: np.ndarray) -> dict[str, np.ndarray]:
         """Largest linearized (membrane + bending) von Mises [Pa] per plate for each step row of
         ``C``, and ``"plates"``: the largest over all plates."""
-        from concurrent.futures import ThreadPoolExecutor
+        from .linearization import plates_von_mises
 
-        from .superposition import superposition_threads
-
-        def one(lines):
-            return lines.von_mises(C).max(axis=1) if len(lines.positions) else np.zeros(len(C))
-
-        plates = self.classification_lines()
-        n_lines = sum(len(v.positions) for v in plates.values())
-        threads = min(superposition_threads(n_lines), len(plates))  # the plates in threads
-        if threads > 1:  # (einsum and the von Mises ufuncs release the GIL; same values)
-            with ThreadPoolExecutor(threads, thread_name_prefix="dipperdyn-lines") as pool:
-                out = dict(zip(plates, pool.map(one, plates.values())))
-        else:
-            out = {comp: one(lines) for comp, lines in plates.items()}
+        out = plates_von_mises(self.classification_lines(), C)
         out["plates"] = np.max(np.stack(list(out.values())), axis=0)
         return out
 

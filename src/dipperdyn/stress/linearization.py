@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["ClassificationLines", "linearize", "linearized_von_mises", "qp_lines",
+__all__ = ["ClassificationLines", "plates_von_mises", "linearize", "linearized_von_mises", "qp_lines",
            "classification_lines"]
 
 
@@ -110,6 +110,27 @@ class ClassificationLines:
         mem = np.einsum("lvu,ku->klv", self.membrane, C)
         bend = np.einsum("lvu,ku->klv", self.bending, C)
         return linearized_von_mises(mem, bend)
+
+
+def plates_von_mises(plates: dict, coefficients: np.ndarray) -> dict[str, np.ndarray]:
+    """Per plate (name -> :class:`ClassificationLines`) the largest linearized von Mises [Pa]
+    over its lines at each step row of ``coefficients``; the plates in threads (einsum and
+    the von Mises ufuncs release the GIL; the same values as one after the other)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from .superposition import superposition_threads
+
+    C = np.atleast_2d(np.asarray(coefficients, float))
+
+    def one(lines):
+        return lines.von_mises(C).max(axis=1) if len(lines.positions) else np.zeros(len(C))
+
+    n_lines = sum(len(v.positions) for v in plates.values())
+    threads = min(superposition_threads(n_lines), len(plates))
+    if threads < 2:
+        return {comp: one(lines) for comp, lines in plates.items()}
+    with ThreadPoolExecutor(threads, thread_name_prefix="dipperdyn-lines") as pool:
+        return dict(zip(plates, pool.map(one, plates.values())))
 
 
 def qp_lines(X: np.ndarray, W: np.ndarray, axis: int, lo: float, hi: float,

@@ -87,13 +87,21 @@ def cell_von_mises(S: np.ndarray, C: np.ndarray, progress: bool = False) -> np.n
 
 def superposition_threads(n_cells: int) -> int:
     """Threads for :func:`cell_von_mises`: the CPUs this process may use (at most 4), one for
-    fewer than 64 blocks of cells. NumPy's matrix products and ufuncs release the GIL, and each
-    thread takes its own run of blocks (``DIPPERDYN_SUPERPOSITION_THREADS`` overrides)."""
+    fewer than 64 blocks of cells and one in a Dask worker (the sweep runs one worker per core).
+    NumPy's matrix products and ufuncs release the GIL, and each thread takes its own run of
+    blocks (``DIPPERDYN_SUPERPOSITION_THREADS`` overrides)."""
     import os
+    import sys
 
     env = os.environ.get("DIPPERDYN_SUPERPOSITION_THREADS", "").strip()
     if env.isdigit() and int(env) >= 1:
         return int(env)
+    if "distributed" in sys.modules:
+        try:
+            sys.modules["distributed"].get_worker()
+            return 1
+        except (ValueError, AttributeError):
+            pass
     try:
         n = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not on Linux
