@@ -4,7 +4,7 @@
 docs/benchmarks/cache.md.
 
 Run: nice python benchmarks/bench_cache.py [--mesh-size 0.12] [--skip-experiments]
-     [--baseline-timeout 1200]
+     [--baseline-timeout 1200] [--warm-repeats 3] [--before REV]
 
 Every command runs in its own process (``python -c 'from dipperdyn.cli import main ...'``) with
 this source tree first on ``PYTHONPATH`` and ``DIPPERDYN_CACHE_DIR`` a fresh directory, so
@@ -38,9 +38,10 @@ def _cpu_children() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def _run(cache: Path | None, argv: list[str], log: Path, timeout: float | None = None) -> dict:
+def _run(cache: Path | None, argv: list[str], log: Path, timeout: float | None = None,
+         src: Path = ROOT / "src") -> dict:
     """Run one CLI command; {wall, cpu, load_before, load_after, done} (wall [s], cpu [s])."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    env = dict(os.environ, PYTHONPATH=str(src))
     env.pop("DIPPERDYN_NO_CACHE", None)
     if cache is None:
         env["DIPPERDYN_NO_CACHE"] = "1"
@@ -90,6 +91,9 @@ def main(argv=None):
     ap.add_argument("--skip-experiments", action="store_true")
     ap.add_argument("--baseline-timeout", type=float, default=1200.0,
                     help="stop the uncached `experiments all` after this many seconds [s]")
+    ap.add_argument("--before", default=None,
+                    help="also run `report` cold and warm with the code of this git revision (its "
+                         "own cache entries in the same cache), for the before/after of a change")
     ap.add_argument("--warm-repeats", type=int, default=3,
                     help="warm reports run one after the other; the table shows the fastest")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "benchmarks" / "cache.md")
@@ -114,6 +118,22 @@ def main(argv=None):
                               work / f"r_warm{k}.log"))
     walls = sorted(r["wall"] for r in warm_runs)
     t["report_warm"] = min(warm_runs, key=lambda r: r["wall"])
+    before = None
+    if args.before:
+        tree = work / "before"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(tree),
+                        args.before], check=True)
+        try:
+            rev = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], check=True,
+                                 capture_output=True, text=True).stdout.strip()
+            runs = []
+            for k in range(1 + args.warm_repeats):  # the first fills its cache entries
+                print(f"report before ({rev}) {k + 1} ...", flush=True)
+                runs.append(_run(cache, ["report", *ms, "--quiet", "--out", str(work / f"r_before{k}")],
+                                 work / f"r_before{k}.log", src=tree / "src"))
+            before = (rev, [r["wall"] for r in runs[1:]], min(runs[1:], key=lambda r: r["wall"]))
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], check=False)
     diffs = {}
     for f in ("stress/stress_summary.csv", "stress/stress_history.csv", "stress/reactions.csv",
               "stress/hotspots.csv", "fatigue.csv", "life.json"):
@@ -159,6 +179,10 @@ def main(argv=None):
         f"Warm `report` runs: {', '.join(f'{w:.1f}' for w in walls)} s (the table shows the "
         "fastest; the machine is shared).",
         "",
+        *([f"The code of `{before[0]}` (before the change measured here), warm `report` in the same "
+           f"run and cache: {', '.join(f'{w:.1f}' for w in before[1])} s (fastest "
+           f"{before[2]['wall']:.1f} s, {before[2]['cpu']:.1f} processor s); this code's fastest "
+           f"against it: {t['report_warm']['wall'] / before[2]['wall']:.2f}.", ""] if before else []),
         "Processor seconds: user + system of the command and its child processes (Dask workers, "
         "the report's second figure process and fatigue process). Load average: the one-minute load before the "
         "uncached run and after the cached one. The uncached `experiments all` runs on one "
