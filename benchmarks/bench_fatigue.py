@@ -111,15 +111,16 @@ def main() -> None:
     duty, dh, seq = build()
     t_build = time.perf_counter() - t0
     opts = FatigueOptions(cycles_per_day=duty.cycles_per_day)  # the defaults: whole sequence
-    assess(DutyHistories(dh.variants, dh.phase, dh.sites[:1]), seq[:3000], opts)  # imports, warm-up
+    # cache=False throughout: the computation is timed, not the read-back of the cached counts
+    assess(DutyHistories(dh.variants, dh.phase, dh.sites[:1]), seq[:3000], opts, cache=False)  # warm-up
     times = []
     for _ in range(3):
         t = time.perf_counter()
-        res_seq = assess(dh, seq, opts)
+        res_seq = assess(dh, seq, opts, cache=False)
         times.append(time.perf_counter() - t)
     t_seq = float(np.median(times))
     t = time.perf_counter()
-    res = assess(dh, seq, FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="cycle"))
+    res = assess(dh, seq, FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="cycle"), cache=False)
     t_fast = time.perf_counter() - t
     n_base = int(BASE_DAYS * duty.cycles_per_day)
     sub = seq[:n_base]
@@ -130,7 +131,8 @@ def main() -> None:
     t_base = time.perf_counter() - t
     t_base_year = t_base * (len(seq) / n_base) * len(dh.sites)
     sub_res = assess(DutyHistories(dh.variants, dh.phase, (s0,)), sub,
-                     FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="sequence")).sites[0]
+                     FatigueOptions(cycles_per_day=duty.cycles_per_day, counting="sequence"),
+                     cache=False).sites[0]
     d_fast_sub = sub_res.damage_per_day * BASE_DAYS
     rows = "\n".join(
         f"| {q.name} | {q.equivalent_range / 1e6:.1f} | {q.damage_per_day:.3g} | {q.days_to_initiation:.4g} | "
@@ -149,7 +151,7 @@ days from a 10 mm crack to critical.
 | path | time [s] | ratio to baseline |
 | --- | --- | --- |
 | plain-Python loop (rainflow.extract_cycles on the whole history, Miner loop, cycle-by-cycle growth), measured on 1 site x {BASE_DAYS} days ({n_counted} counted cycles, {t_base:.1f} s), scaled to 10 sites x 365 days | {t_base_year:.1f} | 1 |
-| `dipperdyn.fatigue.assess`, defaults (rainflow of the whole year in order: pyLife's four-point loop over the chained residues, dated by day; Miner sums; growth day by day in order), 10 sites x 1 year, median of 3 | {t_seq:.2f} | {t_seq / t_base_year:.2e} |
+| `dipperdyn.fatigue.assess`, defaults (rainflow of the whole year in order: one pass of pyLife's four-point loop over the chained residues, each cycle dated by the day it closes; Miner sums; growth day by day in order), 10 sites x 1 year, median of 3 | {t_seq:.2f} | {t_seq / t_base_year:.2e} |
 | `dipperdyn.fatigue.assess`, `counting="cycle"` (each cycle of duty counted on its own, integrated growth), 10 sites x 1 year, once | {t_fast:.2f} | {t_fast / t_base_year:.2e} |
 
 Baseline parts on its period: {", ".join(f"{k} {v:.1f} s" for k, v in parts.items())} (the

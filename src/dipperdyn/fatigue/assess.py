@@ -1,11 +1,13 @@
 """From stress histories over the duty to damage, initiation and crack-growth life per site.
 
 :func:`assess` is pure: :class:`~dipperdyn.fatigue.histories.DutyHistories` + the cycle
-sequence + :class:`FatigueOptions` -> :class:`FatigueResult` (frozen). Per site it
+sequence + :class:`FatigueOptions` -> :class:`FatigueResult` (frozen); the one side effect is
+the cache of the whole-sequence counts, which only makes a repeat faster. Per site it
 
 1. takes the reversals of every variant's surface stress (membrane + bending) and counts the
-   whole sequence in order, dated by day (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`,
-   ``counting="sequence"``, the default), or each cycle of duty on its own (``"cycle"``);
+   whole sequence in order, dated by day (:func:`~dipperdyn.fatigue.counting.count_sequence_blocks`
+   through :func:`~dipperdyn.fatigue.cycle_cache.counted_blocks`, ``counting="sequence"``, the
+   default), or each cycle of duty on its own (``"cycle"``);
 2. sums Miner damage per day on the site's S-N curve (thickness-corrected, IIW mean-stress
    factor), the damage-equivalent range at the counted cycles per day, days to initiation
    = allowed damage sum / damage per day, and the damage shares of each material and phase
@@ -42,7 +44,8 @@ class FatigueOptions:
         loading: S-N slope below the knee, ``"variable"`` (IIW: 5) or ``"constant"`` (22).
         residual: IIW 3.5.2 residual-stress level for the mean-stress factor (``"high"``: none).
         counting: ``"sequence"`` (the default: ASTM E1049-85 rainflow of the whole sequence
-            in its order, exact, with the cross-cycle ranges; about 1.5 s per site and year)
+            in its order, exact, with the cross-cycle ranges; about 0.3-0.5 s per site and
+            year, and a read-back when the counts are cached)
             or ``"cycle"`` (each cycle of duty counted on its own, residue closed: 0.1 s per
             site and year; misses the cross-cycle ranges, unconservative);
             :mod:`~dipperdyn.fatigue.counting`, docs/fatigue.md.

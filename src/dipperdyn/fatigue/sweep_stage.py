@@ -1,7 +1,7 @@
 """Large duties on the Dask sweep runner: the sites of a duty as points of a sweep.
 
 The expensive part of a large duty is counting, damage and growth per site (with the
-whole-sequence count about 1.5 s per site and year,
+whole-sequence count about 0.5 s per site and year when the counts are not cached,
 :func:`~dipperdyn.fatigue.counting.count_sequence_blocks`);
 the sites are independent, so each site is one point of a sweep of the stage
 ``fatigue-sites`` (:class:`FatigueSitesStage`), run by :func:`dipperdyn.sweep.runner.run`
@@ -37,9 +37,10 @@ from .sn import FatigueInputError
 __all__ = ["FatigueSitesStage", "RUNNER_MIN_WORK", "use_runner", "assess_on_runner"]
 
 #: Sites x cycles of duty counted in sequence above which the sites go to the sweep runner
-#: by default: 2e7 is twenty site-years at 2800 cycles a day, about 30 s of counting, damage
-#: and growth on one core (1.5 s per site-year, docs/benchmarks/fatigue.md), against several
-#: seconds to start a local Dask cluster (docs/benchmarks/sweep.md).
+#: by default: 2e7 is twenty site-years at 2800 cycles a day, about 10 s of counting, damage
+#: and growth on one core when the counts are not cached (about 0.5 s per site-year,
+#: docs/benchmarks/fatigue.md), against several seconds to start a local Dask cluster
+#: (docs/benchmarks/sweep.md).
 RUNNER_MIN_WORK = 20_000_000
 
 JOB_FILE = "job.pkl"
