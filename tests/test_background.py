@@ -48,7 +48,7 @@ def test_cancel_stops_the_child():
 
 
 @needs_fork
-def test_report_fatigue_in_background_equals_in_process():
+def test_report_fatigue_in_background_equals_in_process(tmp_path):
     # the report's fatigue started beside the chain reads the cached unit fields of the chain's
     # model and returns the very assessment run_fatigue gives in process (rows equal exactly)
     pytest.importorskip("sfepy")
@@ -60,13 +60,16 @@ def test_report_fatigue_in_background_equals_in_process():
 
     shovel = Shovel.from_preset()
     model = stress_model(shovel, 0.4)  # builds the coarse entry if it is not cached yet
-    bg = _fatigue_in_background(shovel, None, None, 0.4, "dipperdyn")
+    bg = _fatigue_in_background(shovel, None, None, 0.4, "dipperdyn", tmp_path / "figs")
     if bg is None:
         pytest.skip("one core or the cache off: the report assesses in process")
     got = bg.result()
     assert got is not NOT_DONE
-    key, res = got
+    key, res, drawn = got
     assert key == model.cache_key
+    # the section's two figures, drawn by the child from its result
+    assert sorted(p.name for p in drawn) == ["fatigue_damage_shares.png", "fatigue_rainflow_worst.png"]
+    assert all(p.is_file() and p.stat().st_size > 1000 for p in drawn)
     with one_blas_thread():
         ref = run_fatigue(shovel, model=model, hot_spots=5).result
     assert res.rows() == ref.rows()

@@ -26,7 +26,7 @@ from .report_sections import Comparison
 __all__ = ["ReportResult", "Comparison", "run_report"]
 
 
-def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model):
+def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model, fig_dir=None):
     """The report's fatigue assessment started in a forked process
     (:func:`dipperdyn.background.fork_call`) where the unit stress fields can be read from the
     cache: it does not depend on what the chain computes (the material, C0 and crack of the
@@ -34,7 +34,9 @@ def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model):
     core, the cache off); the child declines without computing if the fields are not in the
     cache yet (the chain is about to build them), and the report then assesses in process. The
     child's result is used only if it read the entry the chain's stress model has (the same
-    key): the page is the same either way."""
+    key): the page is the same either way. With ``fig_dir`` the child then also draws the
+    section's figures there (:func:`~dipperdyn.report_sections.fatigue_figures`), on the core
+    the chain leaves idle; it returns (key, result, the paths drawn)."""
     from .stress.cache import CacheMiss, enabled
 
     try:
@@ -53,8 +55,17 @@ def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model):
         kw = {} if mesh_size is None else {"mesh_size": mesh_size}
         with one_blas_thread():
             m = stress_model(shovel, cache_only=True, **kw)
-            return m.cache_key, run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=m,
-                                            load_model=load_model, hot_spots=5).result
+            fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=m,
+                              load_model=load_model, hot_spots=5).result
+            drawn = []
+            if fig_dir is not None:
+                from .report_sections import fatigue_figures
+
+                Path(fig_dir).mkdir(parents=True, exist_ok=True)
+                for name, draw, _, _ in fatigue_figures(fat):
+                    draw(Path(fig_dir) / name)
+                    drawn.append(Path(fig_dir) / name)
+            return m.cache_key, fat, tuple(drawn)
 
     return fork_call(work, declines=(CacheMiss,))
 
@@ -121,15 +132,17 @@ def run_report(
     >>> res.index.name, "Dissertation vs dipperdyn" in res.sections
     ('index.html', True)
     """
-    import pandas as pd
-
-    from . import report_sections as R
-    from .chain import run_chain, write_life_json
+    from .chain import run_chain
     from .materials import load_material
+
+    import shutil
+    import tempfile
 
     t0 = time.perf_counter()
     mat = load_material(material)
-    background = _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, model) if fatigue else None
+    fig_tmp = Path(tempfile.mkdtemp(prefix="dipperdyn-fatigue-figures-"))  # the child's figures
+    background = (_fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, model, fig_tmp)
+                  if fatigue else None)
     try:
         res = run_chain(shovel, crack, a0, a_critical=a_critical, material=mat, c0=c0, model=model,
                     mesh_size=mesh_size, stress_steps=stress_steps, dt=dt,
@@ -139,8 +152,27 @@ def run_report(
     except BaseException:
         if background is not None:
             background.cancel()
+        shutil.rmtree(fig_tmp, ignore_errors=True)
         raise
     timings = {"chain": time.perf_counter() - t0}
+    try:
+        return _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
+                       progress, background, timings)
+    finally:
+        if background is not None:
+            background.cancel()  # nothing if its result was taken
+        shutil.rmtree(fig_tmp, ignore_errors=True)
+
+
+def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day, progress,
+            background, timings) -> ReportResult:
+    """The report's pages and files from the chain's result ``res`` (:func:`run_report`)."""
+    import shutil
+
+    import pandas as pd
+
+    from . import report_sections as R
+    from .chain import write_life_json
     from .stress.superposition import one_blas_thread
 
     # what follows multiplies small arrays (read-outs, fatigue histories, figures): one BLAS
@@ -157,7 +189,7 @@ def run_report(
         # the figures so far are drawn in a second process (where there is one) while this one
         # assesses the fatigue and renders the rest; the page is the same either way
         page.draw_in_background()
-        fat = None
+        fat, drawn = None, ()
         if fatigue and res.stress is not None:
             from .background import NOT_DONE
             from .fatigue import run_fatigue
@@ -166,21 +198,25 @@ def run_report(
             got = background.result() if background is not None else NOT_DONE
             # used only if the child read the very unit fields the chain used
             same = got is not NOT_DONE and got[0] is not None and got[0] == res.stress.model.cache_key
-            fat = got[1] if same else NOT_DONE
+            fat, drawn = (got[1], got[2]) if same else (NOT_DONE, ())
             timings["fatigue_in_background"] = float(same)
+            moved = []
+            for p in drawn:  # into the page's figures, where the section embeds them
+                if Path(p).is_file():
+                    shutil.move(p, page.fig_dir / Path(p).name)
+                    moved.append(page.fig_dir / Path(p).name)
+            drawn = tuple(moved)
             if fat is NOT_DONE:
                 fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
                                   load_model=model, hot_spots=5, progress=progress).result
             timings["fatigue"] = time.perf_counter() - t1
-        elif background is not None:
-            background.cancel()
         R.hotspot_section(page, res)
         if res.hotspots is not None:  # the hot-spot stress history for the fatigue stage
             res.hotspots.to_dataframe().to_csv(out / "stress" / "hotspots.csv", index=False)
         R.sif_section(page, res)
         R.life_sections(page, comps, res)
         if fat is not None:
-            R.fatigue_report_section(page, fat)
+            R.fatigue_report_section(page, fat, drawn)
             fat.dataframe().to_csv(out / "fatigue.csv", index=False, float_format="%.6g")
         res.growth.to_dataframe().to_csv(out / "life.csv", index=False)
         write_life_json(res, out / "life.json")

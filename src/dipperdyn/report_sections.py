@@ -353,12 +353,12 @@ def life_sections(page, comps, res) -> None:
                             DISS["critical_length_mm"][1], crit_src))
 
 
-def fatigue_report_section(page, fat) -> None:
+def fatigue_report_section(page, fat, drawn=()) -> None:
     """Fatigue under the shipped duty (:func:`dipperdyn.fatigue.run_fatigue`'s result ``fat``):
     per site (crack sites and the model's hot spots) the equivalent stress range, Miner damage,
     days to initiation and to failure from a detectable crack, the damage shares and the rainflow
-    matrix of the most damaged site."""
-    from .fatigue import render
+    matrix of the most damaged site. ``drawn``: paths of its figures (:func:`fatigue_figures`)
+    already drawn from this very ``fat``, embedded as they are."""
 
     o = fat.options
     page.section("Fatigue under the duty")
@@ -376,8 +376,20 @@ def fatigue_report_section(page, fat) -> None:
     rows = [[("" if r[k] is None else r[k]) for k in keys] for r in fat.rows()]
     page.table(["site", "S-N class", "Δσ_eq [MPa]", "damage per day [1/day]", "days to initiation",
                 "days to failure", "days to failure, constant amplitude", "note"], rows)
-    page.plot(lambda p: render.plot_damage_shares(fat, p), "fatigue_damage_shares.png",
-              "Share of each site's damage by material and by phase of the cycle.", cost=4.1)
+    for name, draw, caption, cost in fatigue_figures(fat):
+        path = page.fig_dir / name
+        if path in drawn and path.is_file():  # drawn already, by the process that assessed it
+            page.figure(path, caption)
+        else:
+            page.plot(draw, name, caption, cost=cost)
+
+
+def fatigue_figures(fat) -> list[tuple]:
+    """The fatigue section's figures of ``fat``: (file name, draw(path), caption, cost)."""
+    from .fatigue import render
+
     worst = max(fat.sites, key=lambda s: s.damage_per_day)
-    page.plot(lambda p: render.plot_rainflow_matrix(worst, p), "fatigue_rainflow_worst.png",
-              f"Rainflow range-mean matrix of the most damaged site, {worst.name}.", cost=5.0)
+    return [("fatigue_damage_shares.png", lambda p: render.plot_damage_shares(fat, p),
+             "Share of each site's damage by material and by phase of the cycle.", 4.1),
+            ("fatigue_rainflow_worst.png", lambda p: render.plot_rainflow_matrix(worst, p),
+             f"Rainflow range-mean matrix of the most damaged site, {worst.name}.", 5.0)]
