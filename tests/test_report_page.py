@@ -104,3 +104,23 @@ def test_this_process_takes_over_figures_the_child_has_not_started(tmp_path: Pat
     mine = {int(k) for k, pid in drawn if int(pid) == os.getpid()}
     assert 5 in mine and 1 not in mine and {2, 3, 4} & mine
     assert all((tmp_path / "figures" / n).is_file() for n in ("a.png", "f2.png", "f3.png", "f4.png", "e.png"))
+
+
+def test_figure_processes_follow_the_environment_and_idle_cores(monkeypatch):
+    # DIPPERDYN_FIGURE_PROCESSES decides; else the idle cores sampled now (counting this
+    # process's own while it waits), a number between 0 and the cores where /proc/stat exists
+    from dipperdyn import report_page as rp
+
+    monkeypatch.setenv("DIPPERDYN_FIGURE_PROCESSES", "1")
+    assert rp.figure_processes() == 1
+    monkeypatch.setenv("DIPPERDYN_FIGURE_PROCESSES", "2")
+    assert rp.figure_processes() == (2 if hasattr(os, "fork") else 1)
+    monkeypatch.delenv("DIPPERDYN_FIGURE_PROCESSES")
+    free = rp.idle_cores(0.02)
+    if free is not None:
+        assert 0.0 <= free <= (os.cpu_count() or 1) + 1e-9
+    monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05: 0.3)
+    assert rp.figure_processes() == 1
+    if hasattr(os, "fork") and len(os.sched_getaffinity(0)) >= 2:
+        monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05: 1.9)
+        assert rp.figure_processes() == 2

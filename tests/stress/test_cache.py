@@ -282,3 +282,46 @@ def test_no_cache_flag_and_cache_command(tmp_path, capsys, monkeypatch):
     assert "entries: 2" in out and str(tmp_path / "cache") in out
     assert main(["cache", "clear"]) == 0
     assert FieldCache(tmp_path / "cache").entries() == []
+
+
+def test_cache_only_reads_or_raises(built, tmp_path):
+    # cache_only never solves: the warm store gives the cached fields, a cold store or no cache
+    # is CacheMiss (what the report's fatigue child relies on to decline)
+    from dipperdyn.stress.cache import CacheMiss
+    from dipperdyn.stress.dig_stress import DipperStressModel, Steel
+
+    m = DipperStressModel(built.dm, Steel(), body_density=built.rho, cache=built.store, cache_only=True)
+    assert m.cache_hit and m.cache_key == built.warm.cache_key
+    np.testing.assert_array_equal(m.S, built.warm.S)
+    with pytest.raises(CacheMiss):
+        DipperStressModel(built.dm, Steel(), body_density=built.rho, cache=FieldCache(tmp_path / "cold"),
+                          cache_only=True)
+    with pytest.raises(CacheMiss):
+        DipperStressModel(built.dm, Steel(), body_density=built.rho, cache=False, cache_only=True)
+
+
+@pytest.mark.parametrize("compressed", [False, True])
+def test_mapped_entry_arrays_equal_numpy_load(tmp_path, compressed):
+    # the copy-on-write maps of an uncompressed npz are np.load's arrays (dtype, shape, order,
+    # values); writing to one changes neither the file nor the next read; a compressed file is
+    # read by np.load
+    from dipperdyn.stress.cache import load_npz
+
+    rng = np.random.default_rng(5)
+    arrs = {"f": rng.standard_normal((7, 3, 2)), "i": np.arange(10, dtype=np.int32),
+            "fortran": np.asfortranarray(rng.standard_normal((4, 5))), "empty": np.zeros((0, 3)),
+            "scalar": np.array(2.5), "text": np.array(["unit", "cases"]), "b": np.array([True, False])}
+    p = tmp_path / "a.npz"
+    (np.savez_compressed if compressed else np.savez)(p, **arrs)
+    before = p.read_bytes()
+    got = load_npz(p)
+    with np.load(p) as z:
+        ref = {k: z[k] for k in z.files}
+    assert set(got) == set(ref)
+    for k, v in ref.items():
+        assert got[k].dtype == v.dtype and got[k].shape == v.shape, k
+        assert got[k].flags.f_contiguous == v.flags.f_contiguous, k
+        np.testing.assert_array_equal(got[k], v)
+    got["f"][0, 0, 0] = 1e9
+    assert p.read_bytes() == before
+    assert load_npz(p)["f"][0, 0, 0] == arrs["f"][0, 0, 0]
