@@ -198,15 +198,16 @@ def _dated(c) -> dict:
 
 
 @pytest.mark.parametrize("seed", range(6))
-@pytest.mark.parametrize("dense", [True, False])
-def test_one_dated_pass_equals_block_after_block(seed, dense, monkeypatch):
+@pytest.mark.parametrize("dense, mask", [(True, True), (False, True), (True, False)])
+def test_one_dated_pass_equals_block_after_block(seed, dense, mask, monkeypatch):
     # the closing point from pyLife's recorded indices (a running maximum) dates every cycle
     # to the block a block-by-block pass with the stack carried over gives it: exact equality
     # of each block's cycles, from and to in order, on seeded duties with repeated values;
-    # both the dense and the sparse histogram
+    # the dense and the sparse histogram, the mask over the pairs and the sort
     from dipperdyn.fatigue import counting
 
     monkeypatch.setattr(counting, "DENSE_HISTOGRAM_CELLS", 2**22 if dense else 0)
+    monkeypatch.setattr(counting, "MASK_PAIRS", 2**24 if mask else 0)
     rng = np.random.default_rng(900 + seed)
     V = int(rng.integers(2, 7))
     revs = [np.round(np.r_[0.0, rng.normal(size=int(rng.integers(3, 20))).cumsum(), 0.0] * 4) * 1e6

@@ -251,6 +251,10 @@ def count_sequence(reversals: list, sequence, residue: str = "repeat") -> Cycles
 #: (2**22 cells, 32 MB); a larger one is sparse (the same sums).
 DENSE_HISTOGRAM_CELLS = 2**22
 
+#: Largest number of (from, to) pairs of the alphabet :func:`count_sequence_blocks` finds the
+#: cycles that occur in by a mask (2**24, 16 MB); a larger alphabet sorts them instead.
+MASK_PAIRS = 2**24
+
 
 def dated_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`chained_pass` that also tells where each cycle closes: (closed cycles (k, 2) as
@@ -328,13 +332,16 @@ def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = 
     rows = np.concatenate([ch_block, ob, np.full(len(last_key), n_blocks - 1)]).astype(np.int64)
     keys_all = np.concatenate([ch_key, own_key[oi], last_key]).astype(np.int64)
     data = np.concatenate([np.ones(len(ch_key)), n_day[ob, own_v[oi]].astype(float), last[:, 2]])
-    used = np.zeros(P * P, bool)
-    used[keys_all] = True
-    keys = np.flatnonzero(used)
+    if P * P <= MASK_PAIRS:  # the cycles that occur by a mask over the alphabet's pairs (no sort)
+        used = np.zeros(P * P, bool)
+        used[keys_all] = True
+        keys = np.flatnonzero(used)
+        slot = (np.cumsum(used) - 1)[keys_all]
+    else:  # a large alphabet: sorted instead
+        keys, slot = np.unique(keys_all, return_inverse=True)
     K = len(keys)
     if n_blocks * K <= DENSE_HISTOGRAM_CELLS:
-        slot = np.cumsum(used) - 1
-        hist = np.bincount(rows * K + slot[keys_all], weights=data, minlength=n_blocks * K).reshape(n_blocks, K)
+        hist = np.bincount(rows * K + slot, weights=data, minlength=n_blocks * K).reshape(n_blocks, K)
         r, k = np.nonzero(hist)
         cut = np.searchsorted(r, np.arange(1, n_blocks))
         out = [Cycles(kk // P, kk % P, n, values)
