@@ -119,8 +119,9 @@ def test_figure_processes_follow_the_environment_and_idle_cores(monkeypatch):
     free = rp.idle_cores(0.02)
     if free is not None:
         assert 0.0 <= free <= (os.cpu_count() or 1) + 1e-9
-    monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05: 0.3)
+    assert rp.idle_cores(0.02, own=(os.getpid(),)) is None or rp.idle_cores(0.02, own=(os.getpid(),)) >= 0
+    monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05, own=(): 0.3)
     assert rp.figure_processes() == 1
     if hasattr(os, "fork") and len(os.sched_getaffinity(0)) >= 2:
-        monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05: 1.9)
+        monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05, own=(): 1.9)
         assert rp.figure_processes() == 2

@@ -188,7 +188,7 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
         R.stress_sections(page, comps, res, out)
         # the figures so far are drawn in a second process (where there is one) while this one
         # assesses the fatigue and renders the rest; the page is the same either way
-        page.draw_in_background()
+        page.draw_in_background(own=() if background is None else (background.pid,))
         fat, drawn = None, ()
         if fatigue and res.stress is not None:
             from .background import NOT_DONE

@@ -39,16 +39,25 @@ def _share(jobs: list[FigureJob], n: int) -> list[list[FigureJob]]:
     return lists
 
 
-def idle_cores(interval: float = 0.05) -> float | None:
+def idle_cores(interval: float = 0.05, own: tuple[int, ...] = ()) -> float | None:
     """Cores idle right now [-]: the idle share of the system's processor time over
-    ``interval`` [s] (``/proc/stat``) times the cores; None where that cannot be read. Unlike the
-    one-minute load average this does not remember a run that has just ended."""
+    ``interval`` [s] (``/proc/stat``) times the cores, counting the time of the processes
+    ``own`` (this run's own children, pids) as idle too; None where that cannot be read. Unlike
+    the one-minute load average this does not remember a run that has just ended."""
     import time
+
+    def ticks(pid: int) -> float:  # utime + stime of a process, in the same clock ticks
+        try:
+            with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
+                f = fh.read().rsplit(")", 1)[1].split()
+            return float(f[11]) + float(f[12])
+        except (OSError, ValueError, IndexError):
+            return 0.0
 
     def sample():
         with open("/proc/stat", encoding="ascii") as fh:
             f = [float(x) for x in fh.readline().split()[1:]]
-        return f[3] + (f[4] if len(f) > 4 else 0.0), sum(f[:8])
+        return f[3] + (f[4] if len(f) > 4 else 0.0) + sum(ticks(p) for p in own), sum(f[:8])
 
     try:
         i0, t0 = sample()
@@ -58,15 +67,16 @@ def idle_cores(interval: float = 0.05) -> float | None:
         return None
     if t1 <= t0:
         return None
-    return (i1 - i0) / (t1 - t0) * (os.cpu_count() or 1)
+    return min((i1 - i0) / (t1 - t0), 1.0) * (os.cpu_count() or 1)
 
 
-def figure_processes() -> int:
+def figure_processes(own: tuple[int, ...] = ()) -> int:
     """Processes that draw a page's queued figures: 2 where ``os.fork`` exists, at least two
     cores are available to this process and, besides its own, most of another is idle now
     (:func:`idle_cores`, sampled while this process waits, so counting its own core: at least
-    1.6; where it cannot be measured, the one-minute load average at most cores - 1): on a busy
-    machine a second process only competes with the first. Else 1.
+    1.6, the run's own children ``own`` counted as idle; where it cannot be measured, the
+    one-minute load average at most cores - 1): on a machine busy with other jobs a second
+    process only competes with the first. Else 1.
     ``DIPPERDYN_FIGURE_PROCESSES=1`` or ``=2`` decides instead."""
     env = os.environ.get("DIPPERDYN_FIGURE_PROCESSES", "").strip()
     if not hasattr(os, "fork") or env == "1":
@@ -79,7 +89,7 @@ def figure_processes() -> int:
         cores = os.cpu_count() or 1
     if cores < 2:
         return 1
-    free = idle_cores()
+    free = idle_cores(own=own)
     if free is not None:
         return 2 if free >= 1.6 else 1
     try:
@@ -250,12 +260,13 @@ class Page:
             _join(pid, shared)
             claims.remove()
 
-    def draw_in_background(self, processes: int | None = None) -> None:
+    def draw_in_background(self, processes: int | None = None, own: tuple[int, ...] = ()) -> None:
         """Start drawing the figures queued so far in a forked process while this one goes on
         (computing the next sections); :meth:`write` waits for it, and this process takes over
         those it has not started by then. Where only one process is used
-        (:func:`figure_processes`), they are drawn when the page is written."""
-        processes = figure_processes() if processes is None else int(processes)
+        (:func:`figure_processes`; ``own``: pids of the run's other children, whose processor
+        time counts as idle), they are drawn when the page is written."""
+        processes = figure_processes(own) if processes is None else int(processes)
         if processes < 2 or not self.jobs or self._background is not None:
             return
         jobs, self.jobs = self.jobs, []
