@@ -164,11 +164,31 @@ def run_report(
         shutil.rmtree(fig_tmp, ignore_errors=True)
 
 
+def _fatigue_result(background, res, page, shovel, duty, cycles_per_day, model, progress, timings):
+    """(fatigue result, its figures already drawn): the background child's if it read the very
+    unit fields the chain used (its figures moved into the page), else assessed here."""
+    import shutil
+
+    from .background import NOT_DONE
+    from .fatigue import run_fatigue
+
+    got = background.result() if background is not None else NOT_DONE
+    same = got is not NOT_DONE and got[0] is not None and got[0] == res.stress.model.cache_key
+    timings["fatigue_in_background"] = float(same)
+    if not same:
+        return run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
+                           load_model=model, hot_spots=5, progress=progress).result, ()
+    moved = []
+    for p in got[2]:  # into the page's figures, where the section embeds them
+        if Path(p).is_file():
+            shutil.move(p, page.fig_dir / Path(p).name)
+            moved.append(page.fig_dir / Path(p).name)
+    return got[1], tuple(moved)
+
+
 def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day, progress,
             background, timings) -> ReportResult:
     """The report's pages and files from the chain's result ``res`` (:func:`run_report`)."""
-    import shutil
-
     import pandas as pd
 
     from . import report_sections as R
@@ -187,35 +207,20 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
         R.dig_sections(page, comps, shovel, res, out)
         R.stress_sections(page, comps, res, out)
         # the figures so far are drawn in a second process (where there is one) while this one
-        # assesses the fatigue and renders the rest; the page is the same either way
+        # renders the rest; the page is the same either way
         page.draw_in_background(own=() if background is None else (background.pid,))
-        fat, drawn = None, ()
-        if fatigue and res.stress is not None:
-            from .background import NOT_DONE
-            from .fatigue import run_fatigue
-
-            t1 = time.perf_counter()
-            got = background.result() if background is not None else NOT_DONE
-            # used only if the child read the very unit fields the chain used
-            same = got is not NOT_DONE and got[0] is not None and got[0] == res.stress.model.cache_key
-            fat, drawn = (got[1], got[2]) if same else (NOT_DONE, ())
-            timings["fatigue_in_background"] = float(same)
-            moved = []
-            for p in drawn:  # into the page's figures, where the section embeds them
-                if Path(p).is_file():
-                    shutil.move(p, page.fig_dir / Path(p).name)
-                    moved.append(page.fig_dir / Path(p).name)
-            drawn = tuple(moved)
-            if fat is NOT_DONE:
-                fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
-                                  load_model=model, hot_spots=5, progress=progress).result
-            timings["fatigue"] = time.perf_counter() - t1
         R.hotspot_section(page, res)
         if res.hotspots is not None:  # the hot-spot stress history for the fatigue stage
             res.hotspots.to_dataframe().to_csv(out / "stress" / "hotspots.csv", index=False)
         R.sif_section(page, res)
         R.life_sections(page, comps, res)
-        if fat is not None:
+        if background is not None:  # its figures now, while the fatigue child may still work
+            page.draw_here()
+        if fatigue and res.stress is not None:
+            t1 = time.perf_counter()
+            fat, drawn = _fatigue_result(background, res, page, shovel, duty, cycles_per_day, model,
+                                         progress, timings)
+            timings["fatigue"] = time.perf_counter() - t1
             R.fatigue_report_section(page, fat, drawn)
             fat.dataframe().to_csv(out / "fatigue.csv", index=False, float_format="%.6g")
         res.growth.to_dataframe().to_csv(out / "life.csv", index=False)

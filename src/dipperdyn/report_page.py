@@ -260,6 +260,13 @@ class Page:
             _join(pid, shared)
             claims.remove()
 
+    def draw_here(self) -> None:
+        """Draw the figures queued so far in this process now (while a child draws others, or
+        before this process waits for something)."""
+        jobs, self.jobs = self.jobs, []
+        for j in jobs:
+            j.draw(j.path)
+
     def draw_in_background(self, processes: int | None = None, own: tuple[int, ...] = ()) -> None:
         """Start drawing the figures queued so far in a forked process while this one goes on
         (computing the next sections); :meth:`write` waits for it, and this process takes over
