@@ -19,7 +19,6 @@ flat arrays with block offsets (about 1-4 MB per site for a year in days).
 from __future__ import annotations
 
 import functools
-import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -37,23 +36,10 @@ _CODE_FILES = ("counting.py", "cycle_cache.py")
 
 @functools.lru_cache(maxsize=1)
 def _versions() -> dict:
-    from importlib.metadata import PackageNotFoundError, version
+    from ..stress.cache import source_digest, versions
 
-    import dipperdyn
-
-    h = hashlib.sha256()
-    here = Path(__file__).resolve().parent
-    for name in _CODE_FILES:
-        h.update(name.encode())
-        h.update((here / name).read_bytes())
-    out = {"dipperdyn": getattr(dipperdyn, "__version__", "?"), "numpy": np.__version__,
-           "code": h.hexdigest()}
-    for pkg in ("pylife", "fatpack", "rainflow", "scipy"):
-        try:
-            out[pkg] = version(pkg)
-        except PackageNotFoundError:
-            out[pkg] = None
-    return out
+    return versions(("pylife", "fatpack", "rainflow", "scipy"),
+                    source_digest(Path(__file__).resolve().parent, _CODE_FILES))
 
 
 def count_key(reversals, sequence, block: int, residue: str) -> tuple[str, dict]:

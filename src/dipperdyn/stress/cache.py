@@ -40,7 +40,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..outputs import file_sha256
 
-__all__ = ["CacheMiss", "FieldCache", "CacheEntryInfo", "default_cache", "cache_root", "content_key",
+__all__ = ["CacheMiss", "FieldCache", "source_digest", "versions", "CacheEntryInfo", "default_cache", "cache_root", "content_key",
            "max_bytes_from_env", "array_digest", "set_enabled", "enabled", "DEFAULT_MAX_BYTES",
            "FORMAT_VERSION"]
 
@@ -105,6 +105,33 @@ def array_digest(*arrays) -> str:
         h.update(f"{a.dtype.str}{a.shape}".encode())
         h.update(a.tobytes())
     return h.hexdigest()
+
+
+def source_digest(directory: Path, names) -> str:
+    """SHA-256 of the source files ``names`` under ``directory`` (a missing one counts as
+    empty): part of a key, so that a changed formula never reads an entry made by the old one."""
+    h = hashlib.sha256()
+    for name in names:
+        p = Path(directory) / name
+        h.update(name.encode())
+        h.update(p.read_bytes() if p.exists() else b"")
+    return h.hexdigest()
+
+
+def versions(packages, code: str) -> dict:
+    """The versions part of a key: dipperdyn's and NumPy's, each of ``packages`` (None where it
+    is not installed) and ``code`` (a :func:`source_digest`)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    import dipperdyn
+
+    out = {"dipperdyn": getattr(dipperdyn, "__version__", "?"), "numpy": np.__version__, "code": code}
+    for pkg in packages:
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = None
+    return out
 
 
 def _canonical(obj):

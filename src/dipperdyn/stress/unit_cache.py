@@ -18,13 +18,12 @@ solve needs it.
 
 from __future__ import annotations
 
-import hashlib
 import time
 from pathlib import Path
 
 import numpy as np
 
-from .cache import CacheMiss, FieldCache, array_digest, content_key, default_cache
+from .cache import CacheMiss, FieldCache, array_digest, content_key, default_cache, source_digest, versions
 
 __all__ = ["unit_fields_key", "mesh_key", "load_or_build_units", "cached_dipper_mesh",
            "LazyStaticModel", "code_digest", "resolve_cache"]
@@ -38,28 +37,11 @@ _CODE_FILES = ("box_mesh.py", "dig_stress.py", "geometry.py", "linearization.py"
 def code_digest() -> str:
     """SHA-256 of the stress modules' source that computes cached arrays: a changed formula
     never reads an entry made by the old one, even within one dipperdyn version."""
-    h = hashlib.sha256()
-    here = Path(__file__).resolve().parent
-    for name in _CODE_FILES:
-        p = here / name
-        h.update(name.encode())
-        h.update(p.read_bytes() if p.exists() else b"")
-    return h.hexdigest()
+    return source_digest(Path(__file__).resolve().parent, _CODE_FILES)
 
 
 def _versions() -> dict:
-    from importlib.metadata import PackageNotFoundError, version
-
-    import dipperdyn
-
-    out = {"dipperdyn": getattr(dipperdyn, "__version__", "?"), "numpy": np.__version__,
-           "code": code_digest()}
-    for pkg in ("sfepy", "gmsh", "scipy"):
-        try:
-            out[pkg] = version(pkg)
-        except PackageNotFoundError:
-            out[pkg] = None
-    return out
+    return versions(("sfepy", "gmsh", "scipy"), code_digest())
 
 
 def resolve_cache(cache) -> FieldCache | None:
