@@ -43,7 +43,7 @@ import numpy as np
 
 from .sn import FatigueInputError
 
-__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "chained_pass", "dated_pass", "count_cycles", "count_direct", "rainflow_matrix"]
+__all__ = ["Cycles", "reversal_indices", "peak_valley", "chain_residues", "count_sequence", "count_sequence_blocks", "check_blocks", "chained_pass", "dated_pass", "count_cycles", "count_direct", "rainflow_matrix"]
 
 
 @dataclass(frozen=True)
@@ -146,6 +146,15 @@ def _residue_cycles(res: np.ndarray, residue: str) -> np.ndarray:
 def _check(residue: str) -> None:
     if residue not in ("repeat", "half"):
         raise FatigueInputError(f"residue must be 'repeat' or 'half', got {residue!r}")
+
+
+def check_blocks(block, residue: str) -> int:
+    """``block`` as an int, checked to be a whole number of cycles >= 1, and ``residue``
+    ``"repeat"`` or ``"half"`` (:func:`count_sequence_blocks`'s options)."""
+    _check(residue)
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
+    return int(block)
 
 
 def _to_cycles(parts: list[np.ndarray], values: np.ndarray) -> Cycles:
@@ -300,12 +309,9 @@ def count_sequence_blocks(reversals: list, sequence, block: int, residue: str = 
     Returns:
         (total :class:`Cycles`, list of per-block :class:`Cycles` on the same alphabet).
     """
-    _check(residue)
+    block = check_blocks(block, residue)
     revs, seq = _variants_and_sequence(reversals, sequence)
     V = len(revs)
-    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
-        raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
-    block = int(block)
     values = np.unique(np.concatenate(revs))
     P = len(values)
     code = lambda x: np.searchsorted(values, np.asarray(x, float).reshape(-1))  # noqa: E731

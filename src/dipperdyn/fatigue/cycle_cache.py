@@ -23,8 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .counting import Cycles, count_sequence_blocks
-from .sn import FatigueInputError
+from .counting import Cycles, check_blocks, count_sequence_blocks
 
 __all__ = ["KIND", "count_key", "counted_blocks"]
 
@@ -82,10 +81,7 @@ def counted_blocks(reversals, sequence, block: int, residue: str = "repeat", *, 
     Returns:
         (total :class:`~dipperdyn.fatigue.counting.Cycles`, per-block list, read from the cache).
     """
-    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
-        raise FatigueInputError(f"block must be a whole number of cycles >= 1, got {block!r}")
-    if residue not in ("repeat", "half"):
-        raise FatigueInputError(f"residue must be 'repeat' or 'half', got {residue!r}")
+    check_blocks(block, residue)  # before the key: a hit never skips the check
     from ..stress.unit_cache import resolve_cache
 
     store = resolve_cache(cache)
