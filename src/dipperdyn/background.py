@@ -17,7 +17,15 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["Background", "fork_call", "NOT_DONE"]
+__all__ = ["Background", "fork_call", "NOT_DONE", "usable_cores"]
+
+
+def usable_cores() -> int:
+    """CPUs this process may use (its affinity where the system has one, else all), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - macOS, Windows
+        return max(1, os.cpu_count() or 1)
 
 NOT_DONE = object()
 """What :meth:`Background.result` returns when the child gave no result."""

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from .defaults import CYCLES_PER_DAY, PARIS_C, PARIS_M
 
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,15 +36,11 @@ def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model, 
     key): the page is the same either way. With ``fig_dir`` the child then also draws the
     section's figures there (:func:`~dipperdyn.report_sections.fatigue_figures`), on the core
     the chain leaves idle; it returns (key, result, the paths drawn)."""
+    from .background import fork_call, usable_cores
     from .stress.cache import CacheMiss, enabled
 
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        cores = os.cpu_count() or 1
-    if cores < 2 or not enabled():
+    if usable_cores() < 2 or not enabled():
         return None
-    from .background import fork_call
 
     def work():
         from .fatigue import run_fatigue

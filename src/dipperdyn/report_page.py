@@ -83,10 +83,9 @@ def figure_processes(own: tuple[int, ...] = ()) -> int:
         return 1
     if env == "2":
         return 2
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        cores = os.cpu_count() or 1
+    from .background import usable_cores
+
+    cores = usable_cores()
     if cores < 2:
         return 1
     free = idle_cores(own=own)

@@ -102,11 +102,9 @@ def superposition_threads(n_cells: int) -> int:
             return 1
         except (ValueError, AttributeError):
             pass
-    try:
-        n = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        n = os.cpu_count() or 1
-    return 1 if n_cells < 64 * CELL_BLOCK else max(1, min(4, n))
+    from ..background import usable_cores
+
+    return 1 if n_cells < 64 * CELL_BLOCK else min(4, usable_cores())
 
 
 def _blocks(S: np.ndarray, CT: np.ndarray, out: np.ndarray, bar) -> None:

@@ -48,10 +48,9 @@ _VERSIONS: dict[str, str] | None = None
 
 def default_workers() -> int:
     """Number of cores this process may use."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - macOS, Windows
-        return max(1, os.cpu_count() or 1)
+    from ..background import usable_cores
+
+    return usable_cores()
 
 
 def versions() -> dict[str, str]:

@@ -18,11 +18,9 @@ __all__ = ["RowBlockMatrix", "sparse_threads"]
 
 def sparse_threads() -> int:
     """Threads for the AMG-CG sparse products: the CPUs this process may use, at most 8."""
-    try:
-        n = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        n = os.cpu_count() or 1
-    return max(1, min(8, n))
+    from ...background import usable_cores
+
+    return min(8, usable_cores())
 
 
 _POOLS: dict[int, ThreadPoolExecutor] = {}
