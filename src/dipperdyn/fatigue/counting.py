@@ -119,18 +119,11 @@ def chained_pass(rev: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (``pylife.stress.rainflow.FourPointDetector``, Bosch Research), about 0.3 µs a point
     against fatpack's 6 µs, and tested equal to ``fatpack.find_rainflow_cycles`` (cycles and
     residue). ``rev`` must be reversals (:func:`peak_valley`); its last point is flushed, and
-    the detector's copy of that cached point is merged back into one."""
+    the detector's copy of that cached point is merged back into one (:func:`dated_pass`, whose
+    recorded point indices give the values)."""
     rev = np.asarray(rev, float)
-    if len(rev) < 4:
-        return np.zeros((0, 2)), rev
-    import pylife.stress.rainflow as RF
-
-    det = RF.FourPointDetector(recorder=RF.FullRecorder())
-    det.process(rev, flush=True)
-    rec = det.recorder
-    cyc = np.c_[np.asarray(rec.values_from, float), np.asarray(rec.values_to, float)].reshape(-1, 2)
-    res = np.asarray(det.residuals, float)
-    return cyc, res[np.r_[True, res[1:] != res[:-1]]] if len(res) else res
+    pts, _, res = dated_pass(rev)
+    return rev[pts].reshape(-1, 2), res
 
 
 def _residue_cycles(res: np.ndarray, residue: str) -> np.ndarray:
