@@ -71,5 +71,5 @@ def test_report_fatigue_in_background_equals_in_process(tmp_path):
     assert sorted(p.name for p in drawn) == ["fatigue_damage_shares.png", "fatigue_rainflow_worst.png"]
     assert all(p.is_file() and p.stat().st_size > 1000 for p in drawn)
     with one_blas_thread():
-        ref = run_fatigue(shovel, model=model, hot_spots=5).result
+        ref = run_fatigue(shovel, model=model, hot_spots=5, cache=False).result  # a fresh one
     assert res.rows() == ref.rows()

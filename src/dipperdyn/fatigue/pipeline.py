@@ -61,7 +61,7 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
                 options: FatigueOptions | None = None, sites=DEFAULT_SITES,
                 details: dict | None = None, model=None, mesh_size: float = 0.12,
                 extra_sites=(), hot_spots: int = 0, progress: bool = False,
-                load_model: str = "dipperdyn", workers: int | None = None) -> FatigueRun:
+                load_model: str = "dipperdyn", workers: int | None = None, cache=None) -> FatigueRun:
     """Fatigue of the dipper's crack sites under ``duty``.
 
     Args:
@@ -88,6 +88,10 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
         workers: run the counting, damage and growth of the sites on the Dask sweep runner
             with this many workers (0: the runner's in-process scheduler); None: in process
             unless the duty is large (:data:`~dipperdyn.fatigue.sweep_stage.RUNNER_MIN_WORK`).
+        cache: where the assessment and the whole-sequence counts are kept between runs
+            (:mod:`~dipperdyn.fatigue.result_cache`, :mod:`~dipperdyn.fatigue.cycle_cache`):
+            None the default cache unless disabled, False none, or a
+            :class:`~dipperdyn.stress.cache.FieldCache`; the results do not depend on it.
     """
     from dataclasses import replace
 
@@ -151,12 +155,16 @@ def run_fatigue(shovel, duty: Duty | str | None = None, *, cycles_per_day: float
     dh = DutyHistories(tuple(vs), tuple(c.phase for c in cycles), tuple(hist), reference)
     timings["histories_s"] = time.perf_counter() - t1 - timings["stress_model_s"]
     seq = draw_sequence([v.weight for v in vs], duty.n_cycles, duty.seed)
+    from .result_cache import cached_assessment
     from .sweep_stage import assess_on_runner, use_runner
 
-    if use_runner(len(dh.sites), len(seq), options, workers):
-        res = assess_on_runner(dh, seq, options, source=duty.source, workers=workers, progress=progress)
-    else:
-        res = assess(dh, seq, options, source=duty.source, progress=progress)
+    def compute():
+        if use_runner(len(dh.sites), len(seq), options, workers):
+            return assess_on_runner(dh, seq, options, source=duty.source, workers=workers,
+                                    progress=progress, cache=cache)
+        return assess(dh, seq, options, source=duty.source, progress=progress, cache=cache)
+
+    res, _ = cached_assessment(dh, seq, options, duty.source, compute, cache=cache)
     res = replace(res, timings={**timings, **res.timings, "total_s": time.perf_counter() - t0},
                   load_model=load_model)
     return FatigueRun(res, duty, dh, cycles, skipped)

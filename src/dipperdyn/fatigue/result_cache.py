@@ -1,0 +1,200 @@
+"""A duty's assessment (:func:`~dipperdyn.fatigue.assess.assess`) through the content-addressed cache.
+
+Assessing a year of duty at the report's 14 sites costs 3-5 s (the counts, read back from
+their own cache entries, then Miner sums and crack growth in sequence order at every site),
+and it is a pure function of its inputs: the sites' stress histories per representative dig
+(:class:`~dipperdyn.fatigue.histories.DutyHistories`: every number the dynamics, the duty, the
+materials and the stress model contribute is in them), the cycle sequence, the
+:class:`~dipperdyn.fatigue.assess.FatigueOptions` and the duty's source label. It is stored in
+the cache of the dipper's unit fields (:mod:`dipperdyn.stress.cache`, kind ``fatigue``), keyed
+by a hash of those inputs, the source of the whole dipperdyn package (any change of code or
+data, e.g. an S-N row, misses) and the versions of the libraries that compute it. A repeated
+report, or one that changes only the crack, the reported dig's material or C0, reads its
+fatigue section back in milliseconds, bit-identical to a fresh assessment (tested).
+``--no-cache`` (or ``DIPPERDYN_NO_CACHE=1``) assesses afresh and stores nothing.
+
+The entry holds the result as a JSON tree (``tree``, UTF-8 bytes) and its arrays; it is read
+back into the same frozen dataclasses (only the ones listed in :data:`TYPES`; a tree naming
+any other type is refused and the entry recomputed). On a read-back the result's ``timings``
+are ``assess_s`` (the time of the read, key included) and ``from_cache`` = 1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .assess import FatigueOptions, FatigueResult, SiteFatigue
+from .counting import Cycles
+from .duty import Variant
+from .growth import GrowthResult
+
+__all__ = ["KIND", "TYPES", "assessment_key", "cached_assessment", "encode", "decode"]
+
+KIND = "fatigue"
+"""Cache entry kind of the assessments."""
+
+#: The dataclasses an entry may name (everything a FatigueResult is made of).
+TYPES = {c.__name__: c for c in (FatigueResult, SiteFatigue, FatigueOptions, Cycles, GrowthResult, Variant)}
+
+
+@functools.lru_cache(maxsize=1)
+def package_digest() -> str:
+    """SHA-256 of every source and data file of the installed dipperdyn package (``*.py``,
+    ``*.toml``, ``*.csv``, ``*.json``), by path: part of the key, so that no change of code or
+    data anywhere in the chain reads an assessment made before it."""
+    from ..stress.cache import source_digest
+
+    root = Path(__file__).resolve().parent.parent
+    names = sorted(str(p.relative_to(root)) for p in root.rglob("*")
+                   if p.suffix in (".py", ".toml", ".csv", ".json") and "__pycache__" not in p.parts)
+    return source_digest(root, names)
+
+
+def _parts(obj):
+    """Key form of ``obj``: dataclasses as {type, fields}, the rest as
+    :func:`~dipperdyn.stress.cache.content_key` takes it (arrays by digest)."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {"type": type(obj).__qualname__,
+                "fields": {f.name: _parts(getattr(obj, f.name)) for f in dataclasses.fields(obj)}}
+    if isinstance(obj, dict):
+        return {str(k): _parts(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_parts(v) for v in obj]
+    return obj
+
+
+def assessment_key(histories, sequence, options: FatigueOptions, source: str) -> tuple[str, dict]:
+    """(key, inputs) of ``assess(histories, sequence, options, source)``."""
+    from ..stress.cache import array_digest, content_key, versions
+
+    parts = {"what": "fatigue assessment", "histories": _parts(histories),
+             "sequence": array_digest(np.asarray(sequence, np.int64)), "cycles": int(len(sequence)),
+             "options": _parts(options), "source": str(source),
+             "versions": versions(("pylife", "fatpack", "rainflow", "scipy"), package_digest())}
+    return content_key(parts), parts
+
+
+# --- the result as a JSON tree and arrays -----------------------------------------------------
+def encode(result: FatigueResult) -> dict[str, np.ndarray]:
+    """``result`` as arrays: ``tree`` (the JSON of the dataclass tree, UTF-8) and ``a<k>`` (its
+    arrays). TypeError for a value it cannot hold exactly."""
+    arrays: dict[str, np.ndarray] = {}
+
+    def enc(v):
+        if dataclasses.is_dataclass(v) and not isinstance(v, type):
+            name = type(v).__name__
+            if TYPES.get(name) is not type(v):
+                raise TypeError(f"cannot store a {type(v).__qualname__}")
+            return {"$dc": name, "f": {f.name: enc(getattr(v, f.name)) for f in dataclasses.fields(v)}}
+        if isinstance(v, np.ndarray):
+            k = f"a{len(arrays)}"
+            arrays[k] = np.ascontiguousarray(v)
+            return {"$a": k}
+        if isinstance(v, tuple):
+            return {"$t": [enc(x) for x in v]}
+        if isinstance(v, list):
+            return [enc(x) for x in v]
+        if isinstance(v, dict):
+            if not all(isinstance(k, str) for k in v):
+                raise TypeError("cannot store a dict with keys other than str")
+            return {"$d": {k: enc(x) for k, x in v.items()}}
+        if isinstance(v, (bool, np.bool_)):
+            return bool(v)
+        if isinstance(v, (int, np.integer)):
+            return int(v)
+        if isinstance(v, (float, np.floating)):
+            return float(v)  # repr round-trips exactly; JSON here allows NaN and Infinity
+        if v is None or isinstance(v, str):
+            return v
+        raise TypeError(f"cannot store a {type(v).__qualname__}")
+
+    tree = json.dumps(enc(result), separators=(",", ":")).encode("utf-8")
+    return {"tree": np.frombuffer(tree, dtype=np.uint8), **arrays}
+
+
+def decode(arrays: dict[str, np.ndarray]) -> FatigueResult:
+    """The :class:`FatigueResult` of :func:`encode`'s arrays; ValueError for a tree that is not
+    one (an unknown type, a missing array)."""
+
+    def dec(v):
+        if isinstance(v, list):
+            return [dec(x) for x in v]
+        if not isinstance(v, dict):
+            return v
+        if "$dc" in v:
+            cls = TYPES.get(v["$dc"])
+            if cls is None:
+                raise ValueError(f"unknown type {v['$dc']!r} in a cached assessment")
+            return cls(**{k: dec(x) for k, x in v["f"].items()})
+        if "$a" in v:
+            return arrays[v["$a"]]
+        if "$t" in v:
+            return tuple(dec(x) for x in v["$t"])
+        if "$d" in v:
+            return {k: dec(x) for k, x in v["$d"].items()}
+        raise ValueError("not a cached assessment")
+
+    try:
+        out = dec(json.loads(bytes(np.asarray(arrays["tree"], np.uint8)).decode("utf-8")))
+    except (KeyError, TypeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"not a cached assessment: {exc}") from None
+    if not isinstance(out, FatigueResult):
+        raise ValueError("not a cached assessment")
+    return out
+
+
+def cached_assessment(histories, sequence, options: FatigueOptions, source: str,
+                      compute: Callable[[], FatigueResult], *, cache=None) -> tuple[FatigueResult, bool]:
+    """``compute()`` (the assessment of ``histories`` over ``sequence`` with ``options``, in
+    process or on the sweep runner) read from the cache, or computed and stored there.
+
+    Args:
+        histories, sequence, options, source: the inputs of the assessment (the key).
+        compute: computes it on a miss.
+        cache: None (the default cache, unless disabled), False (no cache), a
+            :class:`~dipperdyn.stress.cache.FieldCache` or a directory.
+
+    Returns:
+        (the :class:`FatigueResult`, read from the cache).
+    """
+    from ..stress.unit_cache import resolve_cache
+
+    store = resolve_cache(cache)
+    if store is None:
+        return compute(), False
+    t0 = time.perf_counter()
+    key, parts = assessment_key(histories, sequence, options, source)
+
+    def read():
+        hit = store.get(KIND, key)
+        if hit is None:
+            return None
+        try:
+            res = decode(hit)
+        except ValueError:
+            return None
+        return dataclasses.replace(res, timings={"assess_s": time.perf_counter() - t0, "from_cache": 1})
+
+    got = read()
+    if got is not None:
+        return got, True
+    with store.lock(KIND, key):
+        got = read()  # another process may have assessed it meanwhile
+        if got is not None:
+            return got, True
+        res = compute()
+        try:
+            arrays = encode(res)
+        except TypeError:  # a result this module cannot hold: not stored
+            return res, False
+        n = len(res.sites)
+        store.put(KIND, key, arrays, {**parts, "label": f"{n} sites, {res.days:g} days of duty, "
+                                                      f"{res.n_cycles} cycles ({source or 'duty'})"})
+    return res, False
