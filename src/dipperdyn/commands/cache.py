@@ -1,5 +1,6 @@
-"""``dipperdyn cache info|clear``: the cache of dipper meshes, unit stress fields and rainflow
-counts, and the ``--no-cache`` option of the stress-computing commands (:func:`add_cache_option`)."""
+"""``dipperdyn cache info|clear``: the cache of dipper meshes, unit stress fields, hot-spot
+read-out operators and rainflow counts, and the ``--no-cache`` option of the stress-computing
+commands (:func:`add_cache_option`)."""
 
 from __future__ import annotations
 
@@ -71,6 +72,11 @@ def run_info(args: argparse.Namespace) -> int:
         elif e.kind == "cycles":
             extra = (f"site {inp.get('site')}, {inp.get('cycles')} duty cycles in blocks of "
                      f"{inp.get('block')}, residue {inp.get('residue')}")
+        elif e.kind == "hotspots":
+            margin = inp.get("margin")
+            extra = (f"rule {inp.get('rule')}, spacing {inp.get('spacing')} m, "
+                     f"{'default margin' if margin is None else f'margin {margin} m'}, "
+                     f"{inp.get('stations')} stations")
         used = time.strftime("%Y-%m-%d %H:%M", time.localtime(e.last_used))
         print(f"  {e.name[:22]}  {e.size / 1e6:9.1f} MB  used {used}  {what}: {extra}")
     return 0

@@ -234,20 +234,14 @@ class HotSpotHistory:
                                            "t_s", "hot_spot_stress_pa"])
 
 
-def hotspot_history(result, rule: str = "fine", spacing: float = 0.1,
-                    margin: float | None = None) -> HotSpotHistory:
-    """Hot-spot stress history at every weld-toe station of a dig's stress result.
+def _operators(result, rule: str, spacing: float, margin: float | None) -> dict[str, np.ndarray]:
+    """The stations' read-out operators and metadata of ``result.model`` (the cell search).
 
-    Args:
-        result: :class:`~dipperdyn.stress.dig_stress.DigStressResult`.
-        rule: IIW read-out rule, "fine" (0.4 t, 1.0 t) or "coarse" (0.5 t, 1.5 t).
-        spacing: [m] station spacing along each toe line.
-        margin: [m] distance kept from the ends of a toe line (default 2 x the larger
-            thickness of the two plates, at least 1.5 x the far read-out distance).
+    Returns arrays: ``unit`` (n, n_units) [Pa per unit coefficient] hot-spot stress per unit
+    case; ``locations`` (n, 3) [m]; ``thickness`` (n,) [m]; ``direction`` (n, 3); ``names``,
+    ``plates``, ``lines`` (n,) unicode. Independent of the dig (``result.coefficients``).
     """
     d1, d2 = _rule(rule)
-    if not spacing > 0:
-        raise ParameterError(f"hot-spot station spacing must be > 0 m, got {spacing!r}")
     dm = result.model
     g = dm.dm.geometry
     X, _ = dm.model.qp_coords()
@@ -278,8 +272,36 @@ def hotspot_history(result, rule: str = "fine", spacing: float = 0.1,
             locs.append(toe)
             ts.append(t)
             dirs.append(d)
-    U = np.array(units).reshape(len(units), -1)
+    return {"unit": np.array(units).reshape(len(units), -1), "locations": np.array(locs).reshape(-1, 3),
+            "thickness": np.array(ts), "direction": np.array(dirs).reshape(-1, 3),
+            "names": np.array(names, dtype=str), "plates": np.array(plates, dtype=str),
+            "lines": np.array(lines, dtype=str)}
+
+
+def hotspot_history(result, rule: str = "fine", spacing: float = 0.1,
+                    margin: float | None = None, *, cache=None) -> HotSpotHistory:
+    """Hot-spot stress history at every weld-toe station of a dig's stress result.
+
+    Args:
+        result: :class:`~dipperdyn.stress.dig_stress.DigStressResult`.
+        rule: IIW read-out rule, "fine" (0.4 t, 1.0 t) or "coarse" (0.5 t, 1.5 t).
+        spacing: [m] station spacing along each toe line.
+        margin: [m] distance kept from the ends of a toe line (default 2 x the larger
+            thickness of the two plates, at least 1.5 x the far read-out distance).
+        cache: where the stations' read-out operators are kept
+            (:mod:`~dipperdyn.stress.hotspot_cache`): None the default cache (unless
+            disabled), False none, a :class:`~dipperdyn.stress.cache.FieldCache` or a
+            directory. Used only for a model whose unit fields carry a ``cache_key``.
+    """
+    _rule(rule)  # the checks come before the cache: a hit never skips them
+    if not spacing > 0:
+        raise ParameterError(f"hot-spot station spacing must be > 0 m, got {spacing!r}")
+    from .hotspot_cache import cached_operators
+
+    ops, _ = cached_operators(result.model, rule, spacing, margin,
+                              lambda: _operators(result, rule, spacing, margin), cache)
+    U = ops["unit"]
     C = np.asarray(result.coefficients, float)
-    return HotSpotHistory(np.asarray(result.t, float), tuple(names), tuple(plates), tuple(lines),
-                          np.array(locs).reshape(-1, 3), np.array(ts), np.array(dirs).reshape(-1, 3),
-                          C @ U.T, U, rule)
+    return HotSpotHistory(np.asarray(result.t, float), tuple(str(v) for v in ops["names"]),
+                          tuple(str(v) for v in ops["plates"]), tuple(str(v) for v in ops["lines"]),
+                          ops["locations"], ops["thickness"], ops["direction"], C @ U.T, U, rule)
