@@ -133,3 +133,23 @@ def test_point_stress_reproduces_a_linear_field_exactly():
         ps.unit_stress([[2.0, 0.0, 0.0]])
     with pytest.raises(ParameterError):
         extrapolate(1.0, 1.0, "medium")
+
+
+def test_long_table_rows_follow_stations_then_steps():
+    # to_dataframe: one row per (station, step), station-major, equal to building it row by row
+    import pandas as pd
+
+    from dipperdyn.stress.hotspots import HotSpotHistory
+
+    rng = np.random.default_rng(0)
+    n, nt = 5, 7
+    h = HotSpotHistory(np.linspace(0, 1, nt), tuple(f"s{i}" for i in range(n)),
+                       tuple(f"p{i % 2}" for i in range(n)), tuple(f"l{i}" for i in range(n)),
+                       rng.normal(size=(n, 3)), rng.uniform(0.02, 0.1, n), rng.normal(size=(n, 3)),
+                       rng.normal(size=(nt, n)) * 1e8, rng.normal(size=(n, 4)))
+    rows = [(nm, h.plates[j], *h.locations[j], float(h.thickness[j]), float(tt), float(h.stress[k, j]))
+            for j, nm in enumerate(h.names) for k, tt in enumerate(h.t)]
+    ref = pd.DataFrame(rows, columns=["name", "plate", "x4_m", "y4_m", "z4_m", "thickness_m", "t_s",
+                                      "hot_spot_stress_pa"])
+    df = h.to_dataframe()
+    assert df.equals(ref) and df.to_csv(index=False) == ref.to_csv(index=False)

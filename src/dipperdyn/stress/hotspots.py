@@ -224,14 +224,15 @@ class HotSpotHistory:
         """Long table: name, plate, x4_m, y4_m, z4_m, thickness_m, t_s, hot_spot_stress_pa."""
         import pandas as pd
 
-        rows = []
-        for j, nm in enumerate(self.names):
-            for k, tt in enumerate(self.t):
-                x, y, z = self.locations[j]
-                rows.append((nm, self.plates[j], x, y, z, float(self.thickness[j]), float(tt),
-                             float(self.stress[k, j])))
-        return pd.DataFrame(rows, columns=["name", "plate", "x4_m", "y4_m", "z4_m", "thickness_m",
-                                           "t_s", "hot_spot_stress_pa"])
+        n_t, n_st = len(self.t), len(self.names)
+        loc = np.repeat(np.asarray(self.locations, float), n_t, axis=0)  # station-major rows
+        cols = {"name": np.repeat(np.array(self.names, dtype=object), n_t),
+                "plate": np.repeat(np.array(self.plates, dtype=object), n_t),
+                "x4_m": loc[:, 0], "y4_m": loc[:, 1], "z4_m": loc[:, 2],
+                "thickness_m": np.repeat(np.asarray(self.thickness, float), n_t),
+                "t_s": np.tile(np.asarray(self.t, float), n_st),
+                "hot_spot_stress_pa": np.asarray(self.stress, float).T.reshape(-1)}
+        return pd.DataFrame(cols)
 
 
 def _operators(result, rule: str, spacing: float, margin: float | None) -> dict[str, np.ndarray]:
