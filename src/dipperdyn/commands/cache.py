@@ -77,6 +77,8 @@ def run_info(args: argparse.Namespace) -> int:
             extra = (f"rule {inp.get('rule')}, spacing {inp.get('spacing')} m, "
                      f"{'default margin' if margin is None else f'margin {margin} m'}, "
                      f"{inp.get('stations')} stations")
+        else:  # the other kinds describe themselves
+            extra = str(inp.get("label", ""))
         used = time.strftime("%Y-%m-%d %H:%M", time.localtime(e.last_used))
         print(f"  {e.name[:22]}  {e.size / 1e6:9.1f} MB  used {used}  {what}: {extra}")
     return 0
