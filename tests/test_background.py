@@ -49,23 +49,33 @@ def test_cancel_stops_the_child():
 
 @needs_fork
 def test_report_fatigue_in_background_equals_in_process(tmp_path):
-    # the report's fatigue started beside the chain reads the cached unit fields of the chain's
-    # model and returns the very assessment run_fatigue gives in process (rows equal exactly)
+    # the report's work beside the stress: the dig's files, and the fatigue assessed from the
+    # cached unit fields of the chain's model, the very assessment run_fatigue gives in process
+    # (rows equal exactly), with the section's figures
     pytest.importorskip("sfepy")
     from dipperdyn import Shovel
+    from dipperdyn.digging.loads import default_trajectory
+    from dipperdyn.dynamics import dig_cycle
     from dipperdyn.fatigue import run_fatigue
     from dipperdyn.fatigue.pipeline import stress_model
-    from dipperdyn.report import _fatigue_in_background
+    from dipperdyn.report import _beside_the_stress
     from dipperdyn.stress.superposition import one_blas_thread
 
     shovel = Shovel.from_preset()
     model = stress_model(shovel, 0.4)  # builds the coarse entry if it is not cached yet
-    bg = _fatigue_in_background(shovel, None, None, 0.4, "dipperdyn", tmp_path / "figs")
+    traj = default_trajectory(shovel.params, "dipperdyn", dt=0.01)
+    dig = (traj, shovel.joint_motion(traj), dig_cycle(shovel, trajectory=traj))
+    out = tmp_path / "out"
+    bg = _beside_the_stress(shovel, out, dig, True, None, None, 0.4, "dipperdyn")
     if bg is None:
-        pytest.skip("one core or the cache off: the report assesses in process")
+        pytest.skip("one core: the report does it in process")
     got = bg.result()
     assert got is not NOT_DONE
-    key, res, drawn = got
+    dig_files, (key, res, drawn) = got
+    assert sorted(p.name for p in dig_files) == ["dig_cycle.csv", "forces.png", "hoist_crowd.png",
+                                                  "kinematics.png"]
+    assert all(p.is_file() and p.stat().st_size > 1000 for p in dig_files)
+    assert not [p for p in out.rglob(".*")]  # no partial file left behind
     assert key == model.cache_key
     # the section's two figures, drawn by the child from its result
     assert sorted(p.name for p in drawn) == ["fatigue_damage_shares.png", "fatigue_rainflow_worst.png"]

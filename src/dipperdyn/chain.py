@@ -267,6 +267,7 @@ def run_chain(
     hotspots: bool = True,
     submodel: bool = False,
     progress: bool = False,
+    on_dig=None,
 ) -> ChainResult:
     """Days until ``crack`` of size ``a0`` is critical, and the inspection interval.
 
@@ -295,6 +296,8 @@ def run_chain(
         submodel: also put the crack (preset size) in FE submodels of the dig's stress
             solution at its site (:func:`~dipperdyn.crack_sites.site_submodel`, 1-2 minutes).
         progress: progress lines and bars.
+        on_dig: called as ``on_dig(trajectory, joints, cycle)`` once the dig is computed, before
+            the dipper stress (the report starts work that needs only the dig there).
 
     Returns:
         :class:`ChainResult`. Nothing is written (see :func:`write_life_json`).
@@ -354,6 +357,8 @@ def run_chain(
         from .stress.dig_stress import dig_stress
 
         traj, joints, cycle = _dig(shovel, mat, c0, model, dt, progress)
+        if on_dig is not None:
+            on_dig(traj, joints, cycle)
         kw = {} if mesh_size is None else {"mesh_size": mesh_size}
         if progress:
             print("chain: dipper stress ...", flush=True)

@@ -25,44 +25,68 @@ from .report_sections import Comparison
 __all__ = ["ReportResult", "Comparison", "run_report"]
 
 
-def _fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, load_model, fig_dir=None):
-    """The report's fatigue assessment started in a forked process
-    (:func:`dipperdyn.background.fork_call`) where the unit stress fields can be read from the
-    cache: it does not depend on what the chain computes (the material, C0 and crack of the
-    report), so it runs beside the chain on a second core. None where that cannot help (one
-    core, the cache off); the child declines without computing if the fields are not in the
-    cache yet (the chain is about to build them), and the report then assesses in process. The
-    child's result is used only if it read the entry the chain's stress model has (the same
-    key): the page is the same either way. With ``fig_dir`` the child then also draws the
-    section's figures there (:func:`~dipperdyn.report_sections.fatigue_figures`), on the core
-    the chain leaves idle; it returns (key, result, the paths drawn)."""
+def _beside_the_stress(shovel, out, dig, fatigue, duty, cycles_per_day, mesh_size, load_model):
+    """Started (:func:`dipperdyn.background.fork_call`) once the chain's dig is known: the work
+    of the report that does not need the dipper stress, on the core the chain leaves idle. The
+    child writes the dig's files (:func:`~dipperdyn.report_sections.dig_outputs`) and, with
+    ``fatigue``, assesses the fatigue under ``duty`` (which depends on the shovel, the duty and
+    the dipper's unit stress fields, not on the report's material, C0 or crack) where the unit
+    fields can be read from the cache, and draws the section's figures
+    (:func:`~dipperdyn.report_sections.fatigue_figures`) into ``out/figures``. It returns
+    (the dig's paths, (cache key, fatigue result, figure paths) or None where the unit fields
+    are not cached yet: the chain is about to build them and the report assesses in process).
+    The fatigue result is used only if its key is the one of the chain's stress model: the
+    page is the same either way. None where there is one core."""
     from .background import fork_call, usable_cores
-    from .stress.cache import CacheMiss, enabled
 
-    if usable_cores() < 2 or not enabled():
+    if usable_cores() < 2:
         return None
 
     def work():
-        from .fatigue import run_fatigue
-        from .fatigue.pipeline import stress_model
-        from .stress.superposition import one_blas_thread
+        from .report_sections import dig_outputs
 
-        kw = {} if mesh_size is None else {"mesh_size": mesh_size}
-        with one_blas_thread():
+        drawn = tuple(dig_outputs(shovel, *dig, out))
+        return drawn, (_fatigue_here(shovel, out, duty, cycles_per_day, mesh_size, load_model)
+                       if fatigue else None)
+
+    return fork_call(work)
+
+
+def _fatigue_here(shovel, out, duty, cycles_per_day, mesh_size, load_model):
+    """The background's fatigue part (:func:`_beside_the_stress`): (key, result, figures) or None."""
+    from .fatigue import run_fatigue
+    from .fatigue.pipeline import stress_model
+    from .report_sections import fatigue_figures
+    from .stress.cache import CacheMiss, enabled
+    from .stress.superposition import one_blas_thread
+
+    if not enabled():
+        return None
+    kw = {} if mesh_size is None else {"mesh_size": mesh_size}
+    with one_blas_thread():
+        try:
             m = stress_model(shovel, cache_only=True, **kw)
-            fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=m,
-                              load_model=load_model, hot_spots=5).result
-            drawn = []
-            if fig_dir is not None:
-                from .report_sections import fatigue_figures
+        except CacheMiss:
+            return None
+        fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=m,
+                          load_model=load_model, hot_spots=5).result
+        fig_dir = Path(out) / "figures"
+        fig_dir.mkdir(parents=True, exist_ok=True)
+        drawn = []
+        for name, draw, _, _ in fatigue_figures(fat):
+            draw(fig_dir / name)
+            drawn.append(fig_dir / name)
+    return m.cache_key, fat, tuple(drawn)
 
-                Path(fig_dir).mkdir(parents=True, exist_ok=True)
-                for name, draw, _, _ in fatigue_figures(fat):
-                    draw(Path(fig_dir) / name)
-                    drawn.append(Path(fig_dir) / name)
-            return m.cache_key, fat, tuple(drawn)
 
-    return fork_call(work, declines=(CacheMiss,))
+def _shared_imports() -> None:
+    """Import what both the report and its background child use (matplotlib with the Agg
+    backend, pandas) before the fork, so that the child does not import them again."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401
+    import pandas  # noqa: F401
 
 
 @dataclass(frozen=True)
@@ -130,55 +154,48 @@ def run_report(
     from .chain import run_chain
     from .materials import load_material
 
-    import shutil
-    import tempfile
-
     t0 = time.perf_counter()
     mat = load_material(material)
-    fig_tmp = Path(tempfile.mkdtemp(prefix="dipperdyn-fatigue-figures-"))  # the child's figures
-    background = (_fatigue_in_background(shovel, duty, cycles_per_day, mesh_size, model, fig_tmp)
-                  if fatigue else None)
+    out = Path(out_dir)
+    started: list = []
+
+    def beside(traj, joints, cycle):  # once the dig is known (run_chain on_dig)
+        _shared_imports()
+        started.append(_beside_the_stress(shovel, out, (traj, joints, cycle), fatigue, duty,
+                                          cycles_per_day, mesh_size, model))
+
     try:
         res = run_chain(shovel, crack, a0, a_critical=a_critical, material=mat, c0=c0, model=model,
-                    mesh_size=mesh_size, stress_steps=stress_steps, dt=dt,
-                    cycles_per_day=cycles_per_day, paris=paris, k_ic=k_ic,
-                    n_monte_carlo=n_monte_carlo, p_limit=p_limit, submodel=submodel,
-                    hotspots=True, progress=progress)
+                        mesh_size=mesh_size, stress_steps=stress_steps, dt=dt,
+                        cycles_per_day=cycles_per_day, paris=paris, k_ic=k_ic,
+                        n_monte_carlo=n_monte_carlo, p_limit=p_limit, submodel=submodel,
+                        hotspots=True, progress=progress, on_dig=beside)
     except BaseException:
-        if background is not None:
-            background.cancel()
-        shutil.rmtree(fig_tmp, ignore_errors=True)
+        for b in started:
+            if b is not None:
+                b.cancel()
         raise
+    background = started[0] if started else None
     timings = {"chain": time.perf_counter() - t0}
     try:
-        return _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
+        return _render(shovel, res, out, mat, c0, model, fatigue, duty, cycles_per_day,
                        progress, background, timings)
     finally:
         if background is not None:
             background.cancel()  # nothing if its result was taken
-        shutil.rmtree(fig_tmp, ignore_errors=True)
 
 
-def _fatigue_result(background, res, page, shovel, duty, cycles_per_day, model, progress, timings):
-    """(fatigue result, its figures already drawn): the background child's if it read the very
-    unit fields the chain used (its figures moved into the page), else assessed here."""
-    import shutil
-
-    from .background import NOT_DONE
+def _fatigue_result(got, res, shovel, duty, cycles_per_day, model, progress, timings):
+    """(fatigue result, its figures already drawn): the background child's (``got``: its fatigue
+    part, or None) if it read the very unit fields the chain used, else assessed here."""
     from .fatigue import run_fatigue
 
-    got = background.result() if background is not None else NOT_DONE
-    same = got is not NOT_DONE and got[0] is not None and got[0] == res.stress.model.cache_key
+    same = got is not None and got[0] is not None and got[0] == res.stress.model.cache_key
     timings["fatigue_in_background"] = float(same)
     if not same:
         return run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
                            load_model=model, hot_spots=5, progress=progress).result, ()
-    moved = []
-    for p in got[2]:  # into the page's figures, where the section embeds them
-        if Path(p).is_file():
-            shutil.move(p, page.fig_dir / Path(p).name)
-            moved.append(page.fig_dir / Path(p).name)
-    return got[1], tuple(moved)
+    return got[1], tuple(p for p in got[2] if Path(p).is_file())
 
 
 def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day, progress,
@@ -187,6 +204,7 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
     import pandas as pd
 
     from . import report_sections as R
+    from .background import NOT_DONE
     from .chain import write_life_json
     from .stress.superposition import one_blas_thread
 
@@ -199,7 +217,7 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
         page = Page(out)
         comps: list[Comparison] = []
         R.inputs_section(page, shovel, mat, c0, model)
-        R.dig_sections(page, comps, shovel, res, out)
+        R.dig_sections(page, comps, shovel, res, out, elsewhere=background is not None)
         R.stress_sections(page, comps, res, out)
         # the figures so far are drawn in a second process (where there is one) while this one
         # renders the rest; the page is the same either way
@@ -209,12 +227,17 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
             res.hotspots.to_dataframe().to_csv(out / "stress" / "hotspots.csv", index=False)
         R.sif_section(page, res)
         R.life_sections(page, comps, res)
-        if background is not None:  # its figures now, while the fatigue child may still work
+        got = NOT_DONE
+        if background is not None:  # its figures now, while the child may still work
             page.draw_here()
+            got = background.result()
+            if got is NOT_DONE:  # it failed: the dig's files are written here
+                res.cycle.to_csv(out / "dig_cycle.csv")
+            page.resolve(got is not NOT_DONE)
         if fatigue and res.stress is not None:
             t1 = time.perf_counter()
-            fat, drawn = _fatigue_result(background, res, page, shovel, duty, cycles_per_day, model,
-                                         progress, timings)
+            fat, drawn = _fatigue_result(None if got is NOT_DONE else got[1], res, shovel, duty,
+                                         cycles_per_day, model, progress, timings)
             timings["fatigue"] = time.perf_counter() - t1
             R.fatigue_report_section(page, fat, drawn)
             fat.dataframe().to_csv(out / "fatigue.csv", index=False, float_format="%.6g")

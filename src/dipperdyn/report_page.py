@@ -186,6 +186,7 @@ class Page:
         self.figures: list[Path] = []
         self.jobs: list[FigureJob] = []
         self._background: tuple[int, list[FigureJob], _Claims] | None = None
+        self._elsewhere: list[FigureJob] = []
 
     def section(self, title: str) -> None:
         self.parts.append(f'<h2 id="s{len(self.sections)}">{html.escape(title)}</h2>')
@@ -199,6 +200,19 @@ class Page:
         path = Path(path)
         self.figures.append(path)
         self.parts.append((path, caption))
+
+    def figure_from(self, path: Path, caption: str, draw: Callable[[Path], Any],
+                    cost: float = 1.0) -> None:
+        """Embed the PNG ``path`` that another process draws; ``draw(path)`` draws it here
+        instead if :meth:`resolve` says that process did not."""
+        self.figure(path, caption)
+        self._elsewhere.append(FigureJob(draw, path, cost))
+
+    def resolve(self, drawn: bool) -> None:
+        """The figures of :meth:`figure_from`: ``drawn`` says the other process has ended having
+        drawn them; else (or where a file is missing) they are queued here like :meth:`plot`."""
+        jobs, self._elsewhere = self._elsewhere, []
+        self.jobs.extend(j for j in jobs if not (drawn and j.path.is_file()))
 
     def plot(self, draw: Callable[[Path], Any], name: str | Path, caption: str,
              cost: float = 1.0) -> Path:
@@ -280,6 +294,7 @@ class Page:
         self._background = (_fork_drawing(jobs, claims), jobs, claims)
 
     def write(self, title: str) -> Path:
+        self.resolve(False)  # not resolved by now: nobody said the other process drew them
         self.draw()
         toc = "".join(
             f'<li><a href="#s{i}">{html.escape(t)}</a></li>' for i, t in enumerate(self.sections)

@@ -9,11 +9,12 @@ from __future__ import annotations
 import html
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Comparison", "DISS", "inputs_section", "dig_sections", "stress_sections",
-           "hotspot_section", "sif_section", "life_sections"]
+__all__ = ["Comparison", "DISS", "inputs_section", "dig_figures", "dig_outputs", "dig_sections",
+           "stress_sections", "hotspot_section", "sif_section", "life_sections"]
 
 
 @dataclass(frozen=True)
@@ -89,21 +90,62 @@ def inputs_section(page, shovel, mat, c0: float, model: str) -> None:
     ])
 
 
-def dig_sections(page, comps, shovel, res, out) -> None:
-    """Trajectory, digging forces, hoist torque and crowd force of the chain's dig."""
-    page.section("Trajectory and joint motions")
-    page.plot(lambda p: _plots().plot_kinematics(shovel, res.trajectory, res.joints, p), "kinematics.png",
-              "Dig trajectory over the bench (front end drawn at five instants); saddle angle and handle extension.",
-              cost=3.3)
+def dig_figures(shovel, traj, joints, cycle) -> list[tuple]:
+    """The dig sections' figures: (file name, draw(path), caption, cost), in page order."""
+    return [
+        ("kinematics.png", lambda p: _plots().plot_kinematics(shovel, traj, joints, p),
+         "Dig trajectory over the bench (front end drawn at five instants); saddle angle and handle extension.",
+         3.3),
+        ("forces.png", lambda p: _plots().plot_forces(cycle, p),
+         "Cutting resistance and its components on the dipper; payload and dipper weights.", 2.8),
+        ("hoist_crowd.png", lambda p: _plots().plot_hoist_crowd(cycle, p),
+         "Joint efforts from Pinocchio RNEA with the digging loads as external forces.", 1.8),
+    ]
+
+
+def dig_outputs(shovel, traj, joints, cycle, out) -> list:
+    """Write what the dig sections show, from the dig alone: ``out/dig_cycle.csv`` and the
+    figures under ``out/figures`` (each file written whole, then renamed into place); the
+    paths. The report runs this beside the dipper stress (:func:`dig_sections` ``elsewhere``)."""
+    import os
+
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    done = []
+    jobs = [("dig_cycle.csv", cycle.to_csv)]
+    jobs += [(f"figures/{name}", draw) for name, draw, _, _ in dig_figures(shovel, traj, joints, cycle)]
+    for name, write in jobs:
+        path = out / name
+        tmp = path.with_name(f".{path.stem}.part{path.suffix}")
+        write(tmp)
+        os.replace(tmp, path)
+        done.append(path)
+    return done
+
+
+def dig_sections(page, comps, shovel, res, out, elsewhere: bool = False) -> None:
+    """Trajectory, digging forces, hoist torque and crowd force of the chain's dig. With
+    ``elsewhere`` its files are written by another process (:func:`dig_outputs`); the page
+    embeds them and draws any that process did not (:meth:`~dipperdyn.report_page.Page.resolve`)."""
     cycle = res.cycle
-    cycle.to_csv(out / "dig_cycle.csv")
+    figs = dig_figures(shovel, res.trajectory, res.joints, cycle)
+
+    def show(k):
+        name, draw, caption, cost = figs[k]
+        if elsewhere:
+            page.figure_from(page.fig_dir / name, caption, draw, cost)
+        else:
+            page.plot(draw, name, caption, cost=cost)
+
+    page.section("Trajectory and joint motions")
+    show(0)
+    if not elsewhere:
+        cycle.to_csv(out / "dig_cycle.csv")
     summ = cycle.summary()
     page.section("Digging forces")
-    page.plot(lambda p: _plots().plot_forces(cycle, p), "forces.png",
-              "Cutting resistance and its components on the dipper; payload and dipper weights.", cost=2.8)
+    show(1)
     page.section("Hoist torque and crowd force")
-    page.plot(lambda p: _plots().plot_hoist_crowd(cycle, p), "hoist_crowd.png",
-              "Joint efforts from Pinocchio RNEA with the digging loads as external forces.", cost=1.8)
+    show(2)
     page.table(["result", "value", "unit"], [
         ["peak hoist torque", summ["hoist_torque_peak"] / 1e6, "MN·m"],
         ["time of peak hoist torque", summ["hoist_torque_peak_time"], "s"],
