@@ -296,8 +296,9 @@ def run_chain(
         submodel: also put the crack (preset size) in FE submodels of the dig's stress
             solution at its site (:func:`~dipperdyn.crack_sites.site_submodel`, 1-2 minutes).
         progress: progress lines and bars.
-        on_dig: called as ``on_dig(trajectory, joints, cycle)`` once the dig is computed, before
-            the dipper stress (the report starts work that needs only the dig there).
+        on_dig: called as ``on_dig(trajectory, joints, cycle, stress_model)`` once the dig and
+            the dipper's :class:`~dipperdyn.stress.dig_stress.DipperStressModel` are ready,
+            before the superposition (the report starts work there that needs only them).
 
     Returns:
         :class:`ChainResult`. Nothing is written (see :func:`write_life_json`).
@@ -354,15 +355,16 @@ def run_chain(
 
         require_extra("stress", ("sfepy", "gmsh", "meshio"))  # before the dig: one line if missing
         from .crack_sites import site_stress_history, site_stress_range
-        from .stress.dig_stress import dig_stress
+        from .stress.dig_stress import dig_stress, dipper_model
 
         traj, joints, cycle = _dig(shovel, mat, c0, model, dt, progress)
-        if on_dig is not None:
-            on_dig(traj, joints, cycle)
         kw = {} if mesh_size is None else {"mesh_size": mesh_size}
         if progress:
             print("chain: dipper stress ...", flush=True)
-        res = dig_stress(cycle, steps=stress_steps, progress=progress, **kw)
+        dm = dipper_model(cycle, progress=progress, **kw)
+        if on_dig is not None:
+            on_dig(traj, joints, cycle, dm)
+        res = dig_stress(cycle, model=dm, steps=stress_steps, progress=progress)
         stress_source = "chain"
         if s == "fem-submodel":
             reading = "FE submodels of the dig's global stress solution at the site"

@@ -19,22 +19,28 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .report_page import Page
+from .report_page import Claims, Page
 from .report_sections import Comparison
 
 __all__ = ["ReportResult", "Comparison", "run_report"]
 
 
-def _beside_the_stress(shovel, out, dig, fatigue, duty, cycles_per_day, mesh_size, load_model):
-    """Started (:func:`dipperdyn.background.fork_call`) once the chain's dig is known: the work
-    of the report that does not need the dipper stress, on the core the chain leaves idle. The
-    child writes the dig's files (:func:`~dipperdyn.report_sections.dig_outputs`) and, with
-    ``fatigue``, assesses the fatigue under ``duty`` (which depends on the shovel, the duty and
-    the dipper's unit stress fields, not on the report's material, C0 or crack) where the unit
-    fields can be read from the cache, and draws the section's figures
-    (:func:`~dipperdyn.report_sections.fatigue_figures`) into ``out/figures``. It returns
-    (the dig's paths, (cache key, fatigue result, figure paths) or None where the unit fields
-    are not cached yet: the chain is about to build them and the report assesses in process).
+def _beside_the_stress(shovel, out, dig, fatigue, duty, cycles_per_day, mesh_size, load_model,
+                       claims=None, chain_model=None):
+    """Started (:func:`dipperdyn.background.fork_call`) once the chain has its dig and its stress
+    model, before the superposition: the work of the report that does not need the dig's
+    dipper stress, on the core the chain leaves idle. The
+    child, with ``fatigue``, assesses the fatigue under ``duty`` (which depends on the shovel,
+    the duty and the dipper's unit stress fields, not on the report's material, C0 or crack)
+    where the unit fields can be read from the cache, and draws the section's figures
+    (:func:`~dipperdyn.report_sections.fatigue_figures`) into ``out/figures``; then it writes
+    the dig's files (:func:`~dipperdyn.report_sections.dig_outputs`), those of them it claims
+    first in ``claims`` (this process takes the others over when it is done with its own
+    work). It returns (the dig's paths it wrote, (cache key, fatigue result, figure paths) or
+    None where the unit fields are not cached yet: the chain is about to build them and the
+    report assesses in process). ``chain_model``: the chain's stress model; the child takes the
+    fatigue's stresses from it (inherited by the fork, not read and verified again) where it
+    came from the cache and the dig's parameters are the shovel's (the fatigue stage's model).
     The fatigue result is used only if its key is the one of the chain's stress model: the
     page is the same either way. None where there is one core."""
     from .background import fork_call, usable_cores
@@ -45,14 +51,14 @@ def _beside_the_stress(shovel, out, dig, fatigue, duty, cycles_per_day, mesh_siz
     def work():
         from .report_sections import dig_outputs
 
-        drawn = tuple(dig_outputs(shovel, *dig, out))
-        return drawn, (_fatigue_here(shovel, out, duty, cycles_per_day, mesh_size, load_model)
-                       if fatigue else None)
+        fat = (_fatigue_here(shovel, out, dig, duty, cycles_per_day, mesh_size, load_model, chain_model)
+               if fatigue else None)
+        return tuple(dig_outputs(shovel, *dig, out, claims=claims)), fat
 
     return fork_call(work)
 
 
-def _fatigue_here(shovel, out, duty, cycles_per_day, mesh_size, load_model):
+def _fatigue_here(shovel, out, dig, duty, cycles_per_day, mesh_size, load_model, chain_model=None):
     """The background's fatigue part (:func:`_beside_the_stress`): (key, result, figures) or None."""
     from .fatigue import run_fatigue
     from .fatigue.pipeline import stress_model
@@ -64,8 +70,9 @@ def _fatigue_here(shovel, out, duty, cycles_per_day, mesh_size, load_model):
         return None
     kw = {} if mesh_size is None else {"mesh_size": mesh_size}
     with one_blas_thread():
+        m = chain_model if _reusable(chain_model, dig[2], shovel) else None
         try:
-            m = stress_model(shovel, cache_only=True, **kw)
+            m = m or stress_model(shovel, cache_only=True, **kw)
         except CacheMiss:
             return None
         fat = run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=m,
@@ -77,6 +84,14 @@ def _fatigue_here(shovel, out, duty, cycles_per_day, mesh_size, load_model):
             draw(fig_dir / name)
             drawn.append(fig_dir / name)
     return m.cache_key, fat, tuple(drawn)
+
+
+def _reusable(model, cycle, shovel) -> bool:
+    """``model`` (the chain's, built for ``cycle`` at the report's mesh size) read from the cache
+    and the one the fatigue stage builds (:func:`~dipperdyn.fatigue.pipeline.stress_model` for
+    ``shovel`` at the same mesh size): the same when the dig's parameters are the shovel's."""
+    return (model is not None and bool(getattr(model, "cache_hit", False))
+            and model.cache_key is not None and cycle.params == shovel.params)
 
 
 def _shared_imports() -> None:
@@ -158,11 +173,12 @@ def run_report(
     mat = load_material(material)
     out = Path(out_dir)
     started: list = []
+    claims = Claims()  # the dig's files, shared between the child and this process
 
-    def beside(traj, joints, cycle):  # once the dig is known (run_chain on_dig)
+    def beside(traj, joints, cycle, stress_model):  # dig and stress model ready (run_chain on_dig)
         _shared_imports()
         started.append(_beside_the_stress(shovel, out, (traj, joints, cycle), fatigue, duty,
-                                          cycles_per_day, mesh_size, model))
+                                          cycles_per_day, mesh_size, model, claims, stress_model))
 
     try:
         res = run_chain(shovel, crack, a0, a_critical=a_critical, material=mat, c0=c0, model=model,
@@ -174,15 +190,17 @@ def run_report(
         for b in started:
             if b is not None:
                 b.cancel()
+        claims.remove()
         raise
     background = started[0] if started else None
     timings = {"chain": time.perf_counter() - t0}
     try:
         return _render(shovel, res, out, mat, c0, model, fatigue, duty, cycles_per_day,
-                       progress, background, timings)
+                       progress, background, claims, timings)
     finally:
         if background is not None:
             background.cancel()  # nothing if its result was taken
+        claims.remove()
 
 
 def _fatigue_result(got, res, shovel, duty, cycles_per_day, model, progress, timings):
@@ -199,7 +217,7 @@ def _fatigue_result(got, res, shovel, duty, cycles_per_day, model, progress, tim
 
 
 def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day, progress,
-            background, timings) -> ReportResult:
+            background, claims, timings) -> ReportResult:
     """The report's pages and files from the chain's result ``res`` (:func:`run_report`)."""
     import pandas as pd
 
@@ -230,9 +248,11 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
         got = NOT_DONE
         if background is not None:  # its figures now, while the child may still work
             page.draw_here()
+            dig = (res.trajectory, res.joints, res.cycle)
+            R.dig_outputs(shovel, *dig, out, claims=claims, reverse=True)  # those it has not started
             got = background.result()
             if got is NOT_DONE:  # it failed: the dig's files are written here
-                res.cycle.to_csv(out / "dig_cycle.csv")
+                R.dig_outputs(shovel, *dig, out)
             page.resolve(got is not NOT_DONE)
         if fatigue and res.stress is not None:
             t1 = time.perf_counter()

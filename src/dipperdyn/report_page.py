@@ -17,7 +17,7 @@ import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["Page", "FigureJob", "draw_figures", "figure_processes", "idle_cores"]
+__all__ = ["Page", "FigureJob", "Claims", "draw_figures", "figure_processes", "idle_cores"]
 
 
 class FigureJob:
@@ -97,14 +97,16 @@ def figure_processes(own: tuple[int, ...] = ()) -> int:
         return 2
 
 
-class _Claims:
-    """Which process draws a shared figure: the first to create ``<dir>/<index>`` (``O_EXCL``,
-    atomic) takes it, so a child and this process can draw one list from its two ends."""
+class Claims:
+    """Which process does a shared job (a figure, a file): the first to create ``<dir>/<name>``
+    (``O_EXCL``, atomic) takes it, so a child and this process can work through one list from
+    its two ends. :meth:`remove` when done."""
 
     def __init__(self) -> None:
         self.dir = Path(tempfile.mkdtemp(prefix="dipperdyn-figures-"))
 
-    def take(self, index: int) -> bool:
+    def take(self, index: int | str) -> bool:
+        """True if this process is the first to ask for job ``index``."""
         try:
             os.close(os.open(self.dir / str(index), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
         except FileExistsError:
@@ -119,7 +121,7 @@ class _Claims:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def _fork_drawing(jobs: list[FigureJob], claims: _Claims | None = None) -> int:
+def _fork_drawing(jobs: list[FigureJob], claims: Claims | None = None) -> int:
     """Fork a child that draws ``jobs`` (those of them it can claim, with ``claims``) and exits
     (0: all drawn); returns its pid. Matplotlib is imported first, so that the child and this
     process do not each import it."""
@@ -185,7 +187,7 @@ class Page:
         self.sections: list[str] = []
         self.figures: list[Path] = []
         self.jobs: list[FigureJob] = []
-        self._background: tuple[int, list[FigureJob], _Claims] | None = None
+        self._background: tuple[int, list[FigureJob], Claims] | None = None
         self._elsewhere: list[FigureJob] = []
 
     def section(self, title: str) -> None:
@@ -290,7 +292,7 @@ class Page:
         if processes < 2 or not self.jobs or self._background is not None:
             return
         jobs, self.jobs = self.jobs, []
-        claims = _Claims()
+        claims = Claims()
         self._background = (_fork_drawing(jobs, claims), jobs, claims)
 
     def write(self, title: str) -> Path:

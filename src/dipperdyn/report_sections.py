@@ -103,18 +103,22 @@ def dig_figures(shovel, traj, joints, cycle) -> list[tuple]:
     ]
 
 
-def dig_outputs(shovel, traj, joints, cycle, out) -> list:
+def dig_outputs(shovel, traj, joints, cycle, out, claims=None, reverse: bool = False) -> list:
     """Write what the dig sections show, from the dig alone: ``out/dig_cycle.csv`` and the
     figures under ``out/figures`` (each file written whole, then renamed into place); the
-    paths. The report runs this beside the dipper stress (:func:`dig_sections` ``elsewhere``)."""
+    paths written. With ``claims`` (a :class:`~dipperdyn.report_page.Claims` shared with
+    another process) only the files this process claims first, from the end with ``reverse``.
+    The report runs this beside the dipper stress (:func:`dig_sections` ``elsewhere``)."""
     import os
 
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    done = []
     jobs = [("dig_cycle.csv", cycle.to_csv)]
     jobs += [(f"figures/{name}", draw) for name, draw, _, _ in dig_figures(shovel, traj, joints, cycle)]
-    for name, write in jobs:
+    done = []
+    for name, write in (reversed(jobs) if reverse else jobs):
+        if claims is not None and not claims.take(name.replace("/", "-")):
+            continue
         path = out / name
         tmp = path.with_name(f".{path.stem}.part{path.suffix}")
         write(tmp)

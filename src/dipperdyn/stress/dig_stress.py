@@ -30,8 +30,8 @@ import numpy as np
 from ..errors import ParameterError
 from .dig_result import DigStressResult
 
-__all__ = ["Steel", "DipperStressModel", "DigStressResult", "dig_stress", "UNIT_CASES",
-           "COMPONENT_GROUPS"]
+__all__ = ["Steel", "DipperStressModel", "DigStressResult", "dig_stress", "dipper_model",
+           "UNIT_CASES", "COMPONENT_GROUPS"]
 
 
 @dataclass(frozen=True)
@@ -474,16 +474,27 @@ def dig_stress(
         :class:`DigStressResult`.
     """
     if model is None:
-        from .geometry import load_dipper_geometry
-        from .mesh import mesh_dipper
-
-        if mesh is None:
-            g = geometry if geometry is not None else load_dipper_geometry(params=cycle.params)
-            mesh = mesh_dipper(g, size=mesh_size, half=half, progress=progress, cache=cache)
-        g = mesh.geometry
-        rho = None
-        if match_dipper_mass:
-            rho = float(cycle.params.dipper_mass) / g.volume
-        model = DipperStressModel(mesh, steel, order=order, solver=solver, body_density=rho,
-                                  progress=progress, cache=cache)
+        model = dipper_model(cycle, mesh=mesh, mesh_size=mesh_size, steel=steel, geometry=geometry,
+                             half=half, order=order, solver=solver,
+                             match_dipper_mass=match_dipper_mass, progress=progress, cache=cache)
     return model.history(cycle, steps=steps, progress=progress)
+
+
+def dipper_model(cycle, mesh=None, mesh_size: float = 0.12, steel: Steel = Steel(), geometry=None,
+                 half: bool = False, order: int = 2, solver: str = "auto",
+                 match_dipper_mass: bool = True, progress: bool = False, cache=None) -> DipperStressModel:
+    """The :class:`DipperStressModel` :func:`dig_stress` uses for ``cycle`` (same arguments):
+    the dipper of ``cycle.params`` meshed at ``mesh_size`` (or ``mesh``), its unit fields read
+    from the cache or solved."""
+    from .geometry import load_dipper_geometry
+    from .mesh import mesh_dipper
+
+    if mesh is None:
+        g = geometry if geometry is not None else load_dipper_geometry(params=cycle.params)
+        mesh = mesh_dipper(g, size=mesh_size, half=half, progress=progress, cache=cache)
+    g = mesh.geometry
+    rho = None
+    if match_dipper_mass:
+        rho = float(cycle.params.dipper_mass) / g.volume
+    return DipperStressModel(mesh, steel, order=order, solver=solver, body_density=rho,
+                             progress=progress, cache=cache)
