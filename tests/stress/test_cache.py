@@ -261,7 +261,8 @@ def test_no_cache_flag_and_cache_command(tmp_path, capsys, monkeypatch):
     assert cache_mod.enabled()
     assert main(base + ["--out", str(tmp_path / "c2")]) == 0
     ents = FieldCache(tmp_path / "cache").entries()
-    assert sorted(e.kind for e in ents) == ["mesh", "units"]
+    # the mesh, the unit fields and the dig's superposed stresses (the same dig both times)
+    assert sorted(e.kind for e in ents) == ["mesh", "superposition", "units"]
     assert (tmp_path / "c2" / "dipper_history.pvd").exists()  # the ParaView time series
     for f in ("stress_summary.csv", "stress_history.csv", "reactions.csv", "dipper_peak.vtu"):
         # read back = the run that built the entry, byte for byte
@@ -279,7 +280,8 @@ def test_no_cache_flag_and_cache_command(tmp_path, capsys, monkeypatch):
     capsys.readouterr()
     assert main(["cache", "info"]) == 0
     out = capsys.readouterr().out
-    assert "entries: 2" in out and str(tmp_path / "cache") in out
+    assert "entries: 3" in out and str(tmp_path / "cache") in out
+    assert "dig stress superposition: " in out and " steps of a dig, " in out
     assert main(["cache", "clear"]) == 0
     assert FieldCache(tmp_path / "cache").entries() == []
 

@@ -348,7 +348,10 @@ class DipperStressModel:
         arg_cell = np.zeros((len(steps), len(comps)), dtype=np.int64)
         # distributions: per-cell von Mises over all steps (percentiles of cells x steps)
         samples = {c: [] for c in comps}
-        vm = self.cell_von_mises(C, progress=progress)
+        from .history_cache import cached_superposition  # read back where the dig repeats
+
+        vm, lin, _ = cached_superposition(self, C, lambda: (self.cell_von_mises(C, progress=progress),
+                                                            self.linearized_history(C)))
         for j, c in enumerate(comps):
             sub = vm[:, groups[c]]
             hist[:, j] = sub.max(1)
@@ -359,12 +362,9 @@ class DipperStressModel:
             allv = np.concatenate(samples[c], axis=0).ravel()
             pct[c] = tuple(float(v) for v in np.percentile(allv, [0, 25, 50, 75, 100]))
         cell_vm = np.concatenate(samples["dipper"], axis=0)  # every cell: "dipper" is all cells
-        lin = self.linearized_history(C)
         t_sup = time.perf_counter() - t0
-        applied_f = C @ self.unit_force
-        applied_m = C @ self.unit_moment
-        react_f = C @ self.unit_reaction_force
-        react_m = C @ self.unit_reaction_moment
+        applied_f, applied_m = C @ self.unit_force, C @ self.unit_moment
+        react_f, react_m = C @ self.unit_reaction_force, C @ self.unit_reaction_moment
         jd = comps.index("dipper")
         peak = int(np.argmax(hist[:, jd]))
         timings = dict(self.timings)
