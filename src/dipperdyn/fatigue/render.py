@@ -48,6 +48,7 @@ def plot_rainflow_matrix(site, path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
+    from matplotlib.ticker import LogFormatter
 
     c = site.cycles
     H, re, me = rainflow_matrix(c.ranges, c.means, c.count)
@@ -55,10 +56,13 @@ def plot_rainflow_matrix(site, path) -> Path:
     Hm = np.ma.masked_less_equal(H, 0)
     if Hm.count():
         im = ax.pcolormesh(me / 1e6, re / 1e6, Hm, norm=LogNorm(vmin=Hm.min(), vmax=Hm.max()), cmap="viridis")
-        fig.colorbar(im, ax=ax, label="cycles per day")
+        # plain-number labels (LogFormatter): the default 10^k labels go through mathtext,
+        # whose parser costs more than the rest of the figure
+        cb = fig.colorbar(im, ax=ax, label="cycles per day", format=LogFormatter())
+        cb.ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False))
     ax.set_xlabel("mean stress [MPa]")
     ax.set_ylabel("stress range [MPa]")
-    ax.set_title(f"rainflow matrix, site {site.name} ({site.detail})")
+    ax.set_title(f"rainflow matrix, site {site.name.split(' (')[0]} ({site.detail})")  # HS1 (...) -> HS1
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -72,18 +76,20 @@ def plot_damage_shares(result, path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = [s.name for s in result.sites]
+    names = [s.name.split(" (")[0] for s in result.sites]  # "HS1 (toe line, station)" -> "HS1"
+    x = np.arange(len(names))
     mats = sorted({m for s in result.sites for m in s.damage_by_material})
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     for ax, key, labels in ((axes[0], "damage_by_material", mats), (axes[1], "damage_by_phase", list(PHASES))):
         bottom = np.zeros(len(names))
         for lab in labels:
             vals = np.array([getattr(s, key).get(lab, 0.0) for s in result.sites])
-            ax.bar(names, vals, bottom=bottom, label=lab)
+            ax.bar(x, vals, bottom=bottom, label=lab)
             bottom += vals
+        ax.set_xticks(x, names, rotation=90)
         ax.set_title(key.replace("_", " "))
-        ax.set_xlabel("site")
-        ax.legend(fontsize=8)
+        ax.set_xlabel("site (hot spots HS1... as in the table)")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     axes[0].set_ylabel("share of the damage per day [-]")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
