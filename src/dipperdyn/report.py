@@ -206,11 +206,11 @@ def run_report(
 def _fatigue_result(got, res, shovel, duty, cycles_per_day, model, progress, timings):
     """(fatigue result, its figures already drawn): the background child's (``got``: its fatigue
     part, or None) if it read the very unit fields the chain used, else assessed here."""
-    from .fatigue import run_fatigue
-
     same = got is not None and got[0] is not None and got[0] == res.stress.model.cache_key
     timings["fatigue_in_background"] = float(same)
     if not same:
+        from .fatigue import run_fatigue  # here only: the fatigue modules cost 0.2 s to import
+
         return run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
                            load_model=model, hot_spots=5, progress=progress).result, ()
     return got[1], tuple(p for p in got[2] if Path(p).is_file())
