@@ -136,7 +136,8 @@ def main(argv=None):
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], check=False)
     diffs = {}
     for f in ("stress/stress_summary.csv", "stress/stress_history.csv", "stress/reactions.csv",
-              "stress/hotspots.csv", "fatigue.csv", "life.json"):
+              "stress/hotspots.csv", "dig_cycle.csv", "fatigue.csv", "life.csv", "comparison.csv",
+              "life.json"):
         base, cold, warm = (work / d / f for d in ("r_base", "r_cold", "r_warm"))
         rel = _max_rel_diff(base, cold) if f.endswith(".csv") else float("nan")
         diffs[f] = (rel, cold.read_bytes() == warm.read_bytes())
