@@ -185,15 +185,16 @@ def main(argv=None):
            f"{before[2]['wall']:.1f} s, {before[2]['cpu']:.1f} processor s); this code's fastest "
            f"against it: {t['report_warm']['wall'] / before[2]['wall']:.2f}.", ""] if before else []),
         "Processor seconds: user + system of the command and its child processes (Dask workers, "
-        "the report's second figure process and fatigue process). Load average: the one-minute load before the "
+        "the report's second figure process and the process beside its stress). Load average: the one-minute load before the "
         "uncached run and after the cached one. The uncached `experiments all` runs on one "
         "worker (each uncached worker factorizes its own model, about 6 GB on this mesh), the "
         f"cached one on the default workers; the uncached one is stopped after "
         f"{args.baseline_timeout:.0f} s.",
         "",
         f"Cache after the runs: {size / 1e6:.0f} MB (one mesh and one unit-field entry, shared by "
-        "`report` and every stress point of `experiments all`, and the rainflow counts of the "
-        "report's fatigue sites).",
+        "`report` and every stress point of `experiments all`; the hot-spot read-out operators; "
+        "the superposed stresses of every dig; the rainflow counts of the report's fatigue sites "
+        "and its fatigue assessment).",
         "",
         "Outputs of the cached `report` against the uncached one (largest relative "
         "difference of the numbers), and warm against cold byte for byte:",

@@ -125,3 +125,70 @@ def test_figure_processes_follow_the_environment_and_idle_cores(monkeypatch):
     if hasattr(os, "fork") and len(os.sched_getaffinity(0)) >= 2:
         monkeypatch.setattr(rp, "idle_cores", lambda interval=0.05, own=(): 1.9)
         assert rp.figure_processes() == 2
+
+
+def test_figures_drawn_elsewhere_are_drawn_here_only_if_missing(tmp_path: Path):
+    # Page.figure_from embeds a PNG another process draws; resolve(True) draws here only the
+    # files that process did not write, resolve(False) (it failed) all of them
+    drawn = []
+
+    def recorder(k):
+        def draw(path):
+            drawn.append(k)
+            _line(k)(path)
+        return draw
+
+    page = Page(tmp_path / "a")
+    page.figure_from(page.fig_dir / "f1.png", "one", recorder(1))
+    page.figure_from(page.fig_dir / "f2.png", "two", recorder(2))
+    _line(1)(page.fig_dir / "f1.png")  # the other process drew f1 only
+    page.resolve(True)
+    page.write("t")
+    assert drawn == [2] and all((page.fig_dir / f"f{k}.png").is_file() for k in (1, 2))
+    drawn.clear()
+    page = Page(tmp_path / "b")
+    page.figure_from(page.fig_dir / "f1.png", "one", recorder(1))
+    _line(1)(page.fig_dir / "f1.png")  # written, but by a process that then failed
+    page.resolve(False)
+    page.write("t")
+    assert drawn == [1]
+    drawn.clear()
+    page = Page(tmp_path / "c")  # never resolved: written when the page is
+    page.figure_from(page.fig_dir / "f1.png", "one", recorder(1))
+    page.write("t")
+    assert drawn == [1]
+
+
+def test_shared_dig_files_are_written_once(tmp_path: Path):
+    # dig_outputs from both ends of one claim list (the report's child and this process): each
+    # file is written by the process that claims it first, once, whole
+    from types import SimpleNamespace
+
+    from dipperdyn import report_sections as R
+    from dipperdyn.report_page import Claims
+
+    calls = []
+
+    def job(name):
+        def write(path):
+            calls.append(name)
+            Path(path).write_text(name)
+        return write
+
+    fake = [(f"f{k}.png", job(f"f{k}.png"), "", 1.0) for k in range(3)]
+    cycle = SimpleNamespace(to_csv=job("dig_cycle.csv"))
+    orig = R.dig_figures
+    R.dig_figures = lambda *a: fake
+    try:
+        claims = Claims()
+        assert claims.take("figures-f2.png")  # the child has started f2
+        mine = R.dig_outputs(None, None, None, cycle, tmp_path, claims=claims, reverse=True)
+        again = R.dig_outputs(None, None, None, cycle, tmp_path, claims=claims)
+        claims.remove()
+    finally:
+        R.dig_figures = orig
+    assert calls == ["f1.png", "f0.png", "dig_cycle.csv"]  # from the end, f2 left to the child
+    assert [p.name for p in mine] == calls and again == []
+    assert sorted(p.name for p in tmp_path.rglob("*") if p.is_file()) == [
+        "dig_cycle.csv", "f0.png", "f1.png"]  # no partial file
+    assert (tmp_path / "figures" / "f1.png").read_text() == "f1.png"

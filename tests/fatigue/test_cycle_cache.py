@@ -14,47 +14,20 @@ import pytest
 from dipperdyn.fatigue import FatigueOptions, assess
 from dipperdyn.fatigue.counting import count_sequence_blocks
 from dipperdyn.fatigue.cycle_cache import KIND, count_key, counted_blocks
-from dipperdyn.fatigue.duty import Variant
-from dipperdyn.fatigue.histories import DutyHistories, SiteHistory
 from dipperdyn.fatigue.sweep_stage import assess_on_runner
-from dipperdyn.fracture.crack import crack_preset
 from dipperdyn.stress import cache as cache_mod
 from dipperdyn.stress.cache import FieldCache
 
-# --- small seeded duties (copied from test_assess.py, not imported across test files) --------
-T = np.linspace(0.0, 1.0, 61)
-SHAPE = np.sin(np.pi * T) ** 2  # 0 -> 1 -> 0: one load cycle per dig
-PHASE = np.where(T < 0.5, 0, 3).astype(np.int8)
-MATERIALS = ["base", "coal", "granite"]
-
-
-def _hist(mem_peaks, ben_ratio=0.25, wiggle=0.0, detail="IIW:FAT90", crack="V"):
-    cr = crack_preset(crack)
-    shape = SHAPE + wiggle * np.sin(9 * np.pi * T) * SHAPE
-    mem = tuple(p * shape for p in mem_peaks)
-    ben = tuple(ben_ratio * p * shape for p in mem_peaks)
-    return SiteHistory(cr.name, mem, ben, cr.thickness, detail, cr)
-
-
-def _duty(sites, materials=MATERIALS, reference=None):
-    vs = tuple(Variant(m, 10.0, 1.0, 1.0, 1.0 / len(materials)) for m in materials)
-    return DutyHistories(vs, tuple(PHASE for _ in vs), tuple(sites), reference or {})
-
-
-def _sites(detail="IIW:FAT90"):
-    """Two sites with wiggly digs of three materials (one with a compressive dig)."""
-    return [_hist([100e6, 140e6, 180e6], wiggle=0.3, detail=detail, crack="V"),
-            _hist([80e6, -30e6, 150e6], wiggle=0.2, detail=detail, crack="III")]
+# --- small seeded duties (tests/fatigue/conftest.py) ----------------------------------------
+from .conftest import duty_histories as _duty  # noqa: E402
+from .conftest import sequence as _seq  # noqa: E402
+from .conftest import two_sites as _sites  # noqa: E402
 
 
 def _revs(seed=1, n_var=3, n_pts=8):
     """Per variant a short random stress history [Pa] starting and ending at zero (seeded)."""
     rng = np.random.default_rng(seed)
     return [np.r_[0.0, rng.uniform(-60e6, 220e6, n_pts), 0.0] for _ in range(n_var)]
-
-
-def _seq(seed=2, n=3000, n_var=3):
-    return np.random.default_rng(seed).integers(0, n_var, n)
 
 
 BLOCK = 500  # cycles of duty per block: 3000 cycles are six blocks
