@@ -20,3 +20,20 @@ def _session_field_cache(tmp_path_factory):
         os.environ.pop("DIPPERDYN_CACHE_DIR", None)
     else:
         os.environ["DIPPERDYN_CACHE_DIR"] = old
+
+
+@pytest.fixture
+def default_cache_dir(tmp_path, monkeypatch):
+    """The default cache (``DIPPERDYN_CACHE_DIR``) at a fresh directory for one test, with
+    ``DIPPERDYN_NO_CACHE`` unset and ``set_enabled`` back to None (follow the environment)
+    whatever the test does."""
+    from dipperdyn.stress import cache as cache_mod
+
+    d = tmp_path / "default-cache"
+    monkeypatch.setenv("DIPPERDYN_CACHE_DIR", str(d))
+    monkeypatch.delenv("DIPPERDYN_NO_CACHE", raising=False)
+    cache_mod.set_enabled(None)
+    try:
+        yield d
+    finally:
+        cache_mod.set_enabled(None)

@@ -55,20 +55,6 @@ def _numbers(res):
             for s in res.sites]
 
 
-@pytest.fixture
-def default_cache_dir(tmp_path, monkeypatch):
-    """DIPPERDYN_CACHE_DIR at a fresh directory, DIPPERDYN_NO_CACHE unset, and set_enabled
-    restored to None (follow the environment) whatever the test does."""
-    d = tmp_path / "default-cache"
-    monkeypatch.setenv("DIPPERDYN_CACHE_DIR", str(d))
-    monkeypatch.delenv("DIPPERDYN_NO_CACHE", raising=False)
-    cache_mod.set_enabled(None)
-    try:
-        yield d
-    finally:
-        cache_mod.set_enabled(None)
-
-
 def _written(d) -> list:
     return sorted(p.name for p in d.iterdir()) if d.exists() else []
 

@@ -327,3 +327,28 @@ def test_mapped_entry_arrays_equal_numpy_load(tmp_path, compressed):
     got["f"][0, 0, 0] = 1e9
     assert p.read_bytes() == before
     assert load_npz(p)["f"][0, 0, 0] == arrs["f"][0, 0, 0]
+
+
+def test_get_or_build_reads_builds_once_and_refuses_what_it_cannot_read(tmp_path):
+    # the shared get-or-build of every cache kind: a miss builds and stores, a hit reads, an
+    # entry the reader refuses (ValueError) is built again, a build without arrays stores nothing
+    store = FieldCache(tmp_path / "c")
+    calls = []
+
+    def build():
+        calls.append(1)
+        return "built", {"x": np.arange(3.0)}
+
+    def read(a):
+        return f"read {a['x'].tolist()}"
+
+    assert store.get_or_build("k", "a" * 64, build, read, {"label": "x"}) == ("built", False)
+    assert store.get_or_build("k", "a" * 64, build, read, {"label": "x"}) == ("read [0.0, 1.0, 2.0]", True)
+
+    def refuse(a):
+        raise ValueError("not mine")
+
+    assert store.get_or_build("k", "a" * 64, build, refuse, lambda v: {"label": v}) == ("built", False)
+    assert len(calls) == 2
+    assert store.get_or_build("k", "b" * 64, lambda: ("v", None), read, {}) == ("v", False)
+    assert [e.name for e in store.entries()] == ["k-" + "a" * 64]

@@ -16,19 +16,6 @@ from dipperdyn.stress.history_cache import KIND
 from .conftest import fake_cycle
 
 
-@pytest.fixture
-def store_dir(tmp_path, monkeypatch):
-    """The default cache at a fresh directory (the model's unit fields stay where they are)."""
-    d = tmp_path / "cache"
-    monkeypatch.setenv("DIPPERDYN_CACHE_DIR", str(d))
-    monkeypatch.delenv("DIPPERDYN_NO_CACHE", raising=False)
-    cache_mod.set_enabled(None)
-    try:
-        yield d
-    finally:
-        cache_mod.set_enabled(None)
-
-
 def _entries(d):
     return sorted(p for p in d.iterdir() if p.is_dir() and p.name.startswith(f"{KIND}-")) if d.exists() else []
 
@@ -54,48 +41,48 @@ def _forbid(monkeypatch, model):
     monkeypatch.setattr(model, "linearized_history", boom)
 
 
-def test_repeated_dig_reads_back_identical_history(small_dipper_model, store_dir, monkeypatch):
+def test_repeated_dig_reads_back_identical_history(small_dipper_model, default_cache_dir, monkeypatch):
     m = small_dipper_model
     assert m.cache_key is not None
     cyc = fake_cycle(n=25)
     cache_mod.set_enabled(False)
     fresh = m.history(cyc)  # superposed, nothing stored
     cache_mod.set_enabled(None)
-    assert not _entries(store_dir)
+    assert not _entries(default_cache_dir)
     first = m.history(cyc)
-    assert len(_entries(store_dir)) == 1
+    assert len(_entries(default_cache_dir)) == 1
     with monkeypatch.context() as mp:
         _forbid(mp, m)
         second = m.history(cyc)
     _same(first, fresh)
     _same(second, fresh)
-    assert len(_entries(store_dir)) == 1
+    assert len(_entries(default_cache_dir)) == 1
 
 
-def test_other_steps_miss_and_a_corrupted_entry_is_recomputed(small_dipper_model, store_dir):
+def test_other_steps_miss_and_a_corrupted_entry_is_recomputed(small_dipper_model, default_cache_dir):
     m = small_dipper_model
     cyc = fake_cycle(n=25)
     a = m.history(cyc)
     b = m.history(cyc, steps=7)  # other rows of coefficients: another entry
     c = m.history(fake_cycle(n=25, scale=1.1))  # other loads
-    assert len(_entries(store_dir)) == 3
+    assert len(_entries(default_cache_dir)) == 3
     assert not np.array_equal(a.max_von_mises[:7], b.max_von_mises)
-    data = _entries(store_dir)[0] / "arrays.npz"
+    data = _entries(default_cache_dir)[0] / "arrays.npz"
     raw = bytearray(data.read_bytes())
     raw[len(raw) // 2] ^= 0xFF  # the SHA-256 no longer matches
     data.write_bytes(bytes(raw))
     for cy, st, ref in ((cyc, None, a), (cyc, 7, b), (fake_cycle(n=25, scale=1.1), None, c)):
         _same(m.history(cy, steps=st), ref)  # the bad entry is recomputed, never used
-    assert len(_entries(store_dir)) == 3
+    assert len(_entries(default_cache_dir)) == 3
 
 
-def test_no_cache_superposes_and_stores_nothing(small_dipper_model, store_dir, monkeypatch):
+def test_no_cache_superposes_and_stores_nothing(small_dipper_model, default_cache_dir, monkeypatch):
     cyc = fake_cycle(n=25)
     keyless = copy.copy(small_dipper_model)
     keyless.cache_key = None  # a model that is not from or into the cache
     keyless.history(cyc)
-    assert not store_dir.exists() or not _entries(store_dir)
+    assert not default_cache_dir.exists() or not _entries(default_cache_dir)
     monkeypatch.setenv("DIPPERDYN_NO_CACHE", "1")
     cache_mod.set_enabled(None)
     small_dipper_model.history(cyc)
-    assert not store_dir.exists() or not _entries(store_dir)
+    assert not default_cache_dir.exists() or not _entries(default_cache_dir)

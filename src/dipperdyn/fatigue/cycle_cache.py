@@ -88,13 +88,10 @@ def counted_blocks(reversals, sequence, block: int, residue: str = "repeat", *, 
     if store is None:
         return (*count_sequence_blocks(reversals, sequence, block, residue), False)
     key, parts = count_key(reversals, sequence, block, residue)
-    hit = store.get(KIND, key)
-    if hit is not None:
-        return (*_unpack(hit), True)
-    with store.lock(KIND, key):
-        hit = store.get(KIND, key)  # another process may have counted it meanwhile
-        if hit is not None:
-            return (*_unpack(hit), True)
+
+    def count():
         total, blocks = count_sequence_blocks(reversals, sequence, block, residue)
-        store.put(KIND, key, _pack(total, blocks), {**parts, "site": label})
-    return total, blocks, False
+        return (total, blocks), _pack(total, blocks)
+
+    (total, blocks), hit = store.get_or_build(KIND, key, count, _unpack, {**parts, "site": label})
+    return total, blocks, hit

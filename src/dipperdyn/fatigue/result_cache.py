@@ -172,29 +172,19 @@ def cached_assessment(histories, sequence, options: FatigueOptions, source: str,
     t0 = time.perf_counter()
     key, parts = assessment_key(histories, sequence, options, source)
 
-    def read():
-        hit = store.get(KIND, key)
-        if hit is None:
-            return None
-        try:
-            res = decode(hit)
-        except ValueError:
-            return None
+    def read(arrays):  # ValueError for a tree that is not an assessment: assessed again
+        res = decode(arrays)
         return dataclasses.replace(res, timings={"assess_s": time.perf_counter() - t0, "from_cache": 1})
 
-    got = read()
-    if got is not None:
-        return got, True
-    with store.lock(KIND, key):
-        got = read()  # another process may have assessed it meanwhile
-        if got is not None:
-            return got, True
+    def assess_now():
         res = compute()
         try:
-            arrays = encode(res)
+            return res, encode(res)
         except TypeError:  # a result this module cannot hold: not stored
-            return res, False
-        n = len(res.sites)
-        store.put(KIND, key, arrays, {**parts, "label": f"{n} sites, {res.days:g} days of duty, "
-                                                      f"{res.n_cycles} cycles ({source or 'duty'})"})
-    return res, False
+            return res, None
+
+    def meta(res):
+        return {**parts, "label": f"{len(res.sites)} sites, {res.days:g} days of duty, "
+                                  f"{res.n_cycles} cycles ({source or 'duty'})"}
+
+    return store.get_or_build(KIND, key, assess_now, read, meta)

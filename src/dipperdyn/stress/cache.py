@@ -33,7 +33,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator, Mapping
+from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 
@@ -208,6 +208,9 @@ def load_npz(path: Path) -> dict[str, np.ndarray]:
         return {k: z[k] for k in z.files}
 
 
+_ABSENT = object()  # get_or_build: no usable entry
+
+
 class CacheMiss(LookupError):
     """An entry asked for read-only (``cache_only``) is not in the cache."""
 
@@ -322,6 +325,35 @@ class FieldCache:
                 shutil.rmtree(tmp, ignore_errors=True)
         self.evict()
         return True
+
+    def get_or_build(self, kind: str, key: str, build: Callable[[], tuple[Any, Mapping | None]],
+                     read: Callable[[dict], Any], meta: Mapping | Callable[[Any], Mapping]) -> tuple[Any, bool]:
+        """(value, read from the cache) of entry (kind, key): ``read(arrays)`` of the entry, or
+        ``build()`` = (value, its arrays to store, or None not to store it) stored with ``meta``
+        (a mapping, or a function of the value). The build runs under the entry's lock after a
+        second look, so a second process waits for the first instead of building it too.
+        ``read`` raising ValueError counts as no entry (it is built again)."""
+
+        def look():
+            hit = self.get(kind, key)
+            if hit is None:
+                return _ABSENT
+            try:
+                return read(hit)
+            except ValueError:
+                return _ABSENT
+
+        got = look()
+        if got is not _ABSENT:
+            return got, True
+        with self.lock(kind, key):
+            got = look()  # another process may have built it meanwhile
+            if got is not _ABSENT:
+                return got, True
+            value, arrays = build()
+            if arrays is not None:
+                self.put(kind, key, arrays, meta(value) if callable(meta) else meta)
+        return value, False
 
     # --- maintenance ------------------------------------------------------------------------
     def entries(self) -> list[CacheEntryInfo]:

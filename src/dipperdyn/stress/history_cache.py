@@ -83,14 +83,13 @@ def cached_superposition(model, coefficients: np.ndarray,
     if store is None:
         return (*compute(), False)
     key, parts = superposition_key(model.cache_key, coefficients)
-    hit = store.get(KIND, key)
-    if hit is not None:
-        return (*_unpack(hit), True)
-    with store.lock(KIND, key):
-        hit = store.get(KIND, key)  # another process may have superposed it meanwhile
-        if hit is not None:
-            return (*_unpack(hit), True)
+
+    def superpose():
         vm, lin = compute()
-        store.put(KIND, key, _pack(vm, lin),
-                  {**parts, "label": f"{parts['steps']} steps of a dig, {vm.shape[1]} cells"})
-    return vm, lin, False
+        return (vm, lin), _pack(vm, lin)
+
+    def meta(value):
+        return {**parts, "label": f"{parts['steps']} steps of a dig, {value[0].shape[1]} cells"}
+
+    (vm, lin), hit = store.get_or_build(KIND, key, superpose, _unpack, meta)
+    return vm, lin, hit

@@ -93,15 +93,13 @@ def cached_operators(model, rule: str, spacing: float, margin: float | None,
     if store is None:
         return build(), False
     key, parts = operators_key(model_key, rule, spacing, margin)
-    hit = store.get(KIND, key)
-    if hit is not None:
-        return _copy(hit), True
-    with store.lock(KIND, key):
-        hit = store.get(KIND, key)  # another process may have built it meanwhile
-        if hit is not None:
-            return _copy(hit), True
+
+    def make():
         ops = build()
+        return ops, {k: ops[k] for k in _ARRAYS}
+
+    def meta(ops):
         n = len(ops["unit"])
-        store.put(KIND, key, {k: ops[k] for k in _ARRAYS},
-                  {**parts, "stations": n, "label": _label(rule, spacing, margin, n)})
-    return ops, False
+        return {**parts, "stations": n, "label": _label(rule, spacing, margin, n)}
+
+    return store.get_or_build(KIND, key, make, _copy, meta)
