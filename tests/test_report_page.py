@@ -192,3 +192,25 @@ def test_shared_dig_files_are_written_once(tmp_path: Path):
     assert sorted(p.name for p in tmp_path.rglob("*") if p.is_file()) == [
         "dig_cycle.csv", "f0.png", "f1.png"]  # no partial file
     assert (tmp_path / "figures" / "f1.png").read_text() == "f1.png"
+
+
+def test_no_fork_after_all_draws_each_figure_once_here(tmp_path: Path, monkeypatch):
+    # where the drawing child cannot start (fork_call gives None), the queued figures are drawn
+    # when the page is written, each once
+    import dipperdyn.background as bg
+
+    drawn = []
+
+    def recorder(k):
+        def draw(path):
+            drawn.append(k)
+            _line(k)(path)
+        return draw
+
+    monkeypatch.setattr(bg, "fork_call", lambda fn, declines=(): None)
+    page = Page(tmp_path)
+    for k in (1, 2, 3):
+        page.plot(recorder(k), f"f{k}.png", f"figure {k}")
+    page.draw_in_background(processes=2)
+    page.write("t")
+    assert sorted(drawn) == [1, 2, 3]

@@ -121,37 +121,33 @@ class Claims:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def _fork_drawing(jobs: list[FigureJob], claims: Claims | None = None) -> int:
-    """Fork a child that draws ``jobs`` (those of them it can claim, with ``claims``) and exits
-    (0: all drawn); returns its pid. Matplotlib is imported first, so that the child and this
-    process do not each import it."""
-    import sys
-
+def _fork_drawing(jobs: list[FigureJob], claims: Claims | None = None):
+    """Start a child (:func:`dipperdyn.background.fork_call`) that draws ``jobs`` (those of them
+    it can claim, with ``claims``); its :class:`~dipperdyn.background.Background`, or None where
+    it cannot fork. Matplotlib is imported first, so that the child and this process do not
+    each import it."""
     import matplotlib
+
+    from .background import fork_call
 
     matplotlib.use("Agg")
     import matplotlib.pyplot  # noqa: F401
 
-    sys.stdout.flush()
-    sys.stderr.flush()
-    pid = os.fork()
-    if pid == 0:  # the child: draw, then leave without running the parent's exit handlers
-        code = 0
-        try:
-            for i, j in enumerate(jobs):
-                if claims is None or claims.take(i):
-                    j.draw(j.path)
-        except BaseException:  # noqa: BLE001 - reported by the parent, which draws it again
-            code = 1
-        finally:
-            os._exit(code)
-    return pid
+    def work():
+        for i, j in enumerate(jobs):
+            if claims is None or claims.take(i):
+                j.draw(j.path)
+        return True
+
+    return fork_call(work)
 
 
-def _join(pid: int, jobs: list[FigureJob]) -> None:
-    """Wait for the child ``pid``; draw here whatever it did not (so its errors raise here)."""
-    _, status = os.waitpid(pid, 0)
-    if status != 0 or not all(j.path.is_file() for j in jobs):
+def _join(child, jobs: list[FigureJob]) -> None:
+    """Wait for the drawing ``child``; draw here whatever it did not (so its errors raise here)."""
+    from .background import NOT_DONE
+
+    done = child is not None and child.result() is not NOT_DONE
+    if not done or not all(j.path.is_file() for j in jobs):
         for j in jobs:
             j.draw(j.path)
 
@@ -166,12 +162,12 @@ def draw_figures(jobs: list[FigureJob], processes: int | None = None) -> None:
             j.draw(j.path)
         return
     mine, theirs = _share(jobs, 2)
-    pid = _fork_drawing(theirs)
+    child = _fork_drawing(theirs)
     try:
         for j in mine:
             j.draw(j.path)
     finally:
-        _join(pid, theirs)
+        _join(child, theirs)
 
 
 class Page:
@@ -187,7 +183,7 @@ class Page:
         self.sections: list[str] = []
         self.figures: list[Path] = []
         self.jobs: list[FigureJob] = []
-        self._background: tuple[int, list[FigureJob], Claims] | None = None
+        self._background: tuple[Any, list[FigureJob], Claims] | None = None
         self._elsewhere: list[FigureJob] = []
 
     def section(self, title: str) -> None:
@@ -264,7 +260,7 @@ class Page:
         if background is None:
             draw_figures(jobs, processes)
             return
-        pid, shared, claims = background
+        child, shared, claims = background
         try:
             for j in jobs:
                 j.draw(j.path)
@@ -272,7 +268,7 @@ class Page:
                 if claims.take(i):
                     shared[i].draw(shared[i].path)
         finally:
-            _join(pid, shared)
+            _join(child, shared)
             claims.remove()
 
     def draw_here(self) -> None:
@@ -291,9 +287,12 @@ class Page:
         processes = figure_processes(own) if processes is None else int(processes)
         if processes < 2 or not self.jobs or self._background is not None:
             return
-        jobs, self.jobs = self.jobs, []
         claims = Claims()
-        self._background = (_fork_drawing(jobs, claims), jobs, claims)
+        child = _fork_drawing(self.jobs, claims)
+        if child is None:  # no fork here after all: drawn when the page is written
+            claims.remove()
+            return
+        self._background, self.jobs = (child, self.jobs, claims), []
 
     def write(self, title: str) -> Path:
         self.resolve(False)  # not resolved by now: nobody said the other process drew them
