@@ -90,6 +90,7 @@ def _no_heavy_work(monkeypatch):
 
     monkeypatch.setattr(dyn, "dig_cycle", dig)
     monkeypatch.setattr(ds, "dig_stress", stress)
+    monkeypatch.setattr(ds, "dipper_model", stress)
 
 
 @pytest.mark.parametrize("sif, crack, a_critical, limit_mm", [

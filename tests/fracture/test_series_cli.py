@@ -126,8 +126,9 @@ def test_cli_life(tmp_path, capsys):
 def test_cli_life_fem_submodel_wiring(tmp_path, capsys, monkeypatch):
     # The plumbing of --sif fem-submodel, without the FE work: the dig's stress solution of
     # the built-in preset (here a stand-in) must reach the registered factory as result=,
-    # with --mesh-size passed to dig_stress; the factory's ΔK drives the life. The FE route
-    # itself is tested in tests/test_crack_sites.py (site III of the dipper, slow).
+    # with --mesh-size passed to the stress model (dipper_model) that dig_stress uses; the
+    # factory's ΔK drives the life. The FE route itself is tested in tests/test_crack_sites.py
+    # (site III of the dipper, slow).
     import importlib
 
     from dipperdyn.fracture.sif import _REGISTRY, SifSource
@@ -140,6 +141,10 @@ def test_cli_life_fem_submodel_wiring(tmp_path, capsys, monkeypatch):
         seen["dig_stress"] = kw
         return "stress-result"
 
+    def fake_dipper_model(cycle, **kw):
+        seen["dipper_model"] = kw
+        return "stress-model"
+
     def factory(crack, *, result=None, progress=False, **kw):
         seen["result"], seen["crack"] = result, crack.name
 
@@ -149,12 +154,13 @@ def test_cli_life_fem_submodel_wiring(tmp_path, capsys, monkeypatch):
         return dk
 
     monkeypatch.setattr(ds, "dig_stress", fake_dig_stress)
+    monkeypatch.setattr(ds, "dipper_model", fake_dipper_model)
     monkeypatch.setitem(_REGISTRY, "fem-submodel", SifSource("fem-submodel", "stub", factory))
     out = tmp_path / "s"
     assert main(["life", "--crack", "III", "--a0", "50mm", "--a-critical", "100mm", "--sif",
                  "fem-submodel", "--mesh-size", "0.3", "--out", str(out)]) == 0
     assert seen["result"] == "stress-result" and seen["crack"] == "III"
-    assert seen["dig_stress"]["mesh_size"] == 0.3
+    assert seen["dipper_model"]["mesh_size"] == 0.3 and seen["dig_stress"]["model"] == "stress-model"
     d = json.loads((out / "life.json").read_text())
     assert d["sif_source"] == "fem-submodel" and d["cycles_to_critical"] > 0
     # the stress of the global solution cannot be overridden; --mesh-size needs fem-submodel
