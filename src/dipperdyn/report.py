@@ -213,7 +213,7 @@ def _fatigue_result(got, res, shovel, duty, cycles_per_day, model, progress, tim
 
         return run_fatigue(shovel, duty, cycles_per_day=cycles_per_day, model=res.stress.model,
                            load_model=model, hot_spots=5, progress=progress).result, ()
-    return got[1], tuple(p for p in got[2] if Path(p).is_file())
+    return got[1], got[2]
 
 
 def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day, progress,
@@ -253,7 +253,7 @@ def _render(shovel, res, out_dir, mat, c0, model, fatigue, duty, cycles_per_day,
             got = background.result()
             if got is NOT_DONE:  # it failed: the dig's files are written here
                 R.dig_outputs(shovel, *dig, out)
-            page.resolve(got is not NOT_DONE)
+            page.resolve(True)  # every dig file is written now, by the child or here
         if fatigue and res.stress is not None:
             t1 = time.perf_counter()
             fat, drawn = _fatigue_result(None if got is NOT_DONE else got[1], res, shovel, duty,
