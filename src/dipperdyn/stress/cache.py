@@ -40,9 +40,9 @@ import numpy as np
 from ..errors import ParameterError
 from ..outputs import file_sha256
 
-__all__ = ["CacheMiss", "FieldCache", "source_digest", "versions", "CacheEntryInfo", "default_cache", "cache_root", "content_key",
-           "max_bytes_from_env", "array_digest", "set_enabled", "enabled", "DEFAULT_MAX_BYTES",
-           "FORMAT_VERSION"]
+__all__ = ["CacheMiss", "FieldCache", "source_digest", "versions", "CacheEntryInfo", "default_cache",
+           "cache_root", "content_key", "max_bytes_from_env", "array_digest", "set_enabled",
+           "enabled", "DEFAULT_MAX_BYTES", "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 """Layout version of the entries; part of every key (a new layout never reads an old entry)."""

@@ -103,17 +103,17 @@ def cached_dipper_mesh(build, geometry, options: dict, cache):
         return build()
     key, parts = mesh_key(geometry, options)
     t0 = time.perf_counter()
-    arrays = store.get("mesh", key)
-    if arrays is None:
-        with store.lock("mesh", key):
-            arrays = store.get("mesh", key)
-            if arrays is None:
-                dm = build()
-                store.put("mesh", key, _pack_mesh(dm), parts)
-                return dm
-    dm = _unpack_mesh(arrays, geometry, options["size"], options["layers"], options["half"])
-    dm.timings["mesh_cache"] = time.perf_counter() - t0
-    return dm
+
+    def read(arrays):
+        dm = _unpack_mesh(arrays, geometry, options["size"], options["layers"], options["half"])
+        dm.timings["mesh_cache"] = time.perf_counter() - t0
+        return dm
+
+    def mesh():
+        dm = build()
+        return dm, _pack_mesh(dm)
+
+    return store.get_or_build("mesh", key, mesh, read, parts)[0]
 
 
 # --- the unit fields --------------------------------------------------------------------------
