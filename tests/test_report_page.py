@@ -28,6 +28,16 @@ def _line(k):
     return draw
 
 
+def _recording(drawn):
+    """``recorder(k)``: :func:`_line`'s figure ``k``, appending ``k`` to ``drawn`` when drawn."""
+    def recorder(k):
+        def draw(path):
+            drawn.append(k)
+            _line(k)(path)
+        return draw
+    return recorder
+
+
 @needs_fork
 def test_two_processes_draw_the_same_pngs(tmp_path: Path):
     one, two = tmp_path / "one", tmp_path / "two"
@@ -131,13 +141,7 @@ def test_figures_drawn_elsewhere_are_drawn_here_only_if_missing(tmp_path: Path):
     # Page.figure_from embeds a PNG another process draws; resolve(True) draws here only the
     # files that process did not write, resolve(False) (it failed) all of them
     drawn = []
-
-    def recorder(k):
-        def draw(path):
-            drawn.append(k)
-            _line(k)(path)
-        return draw
-
+    recorder = _recording(drawn)
     page = Page(tmp_path / "a")
     page.figure_from(page.fig_dir / "f1.png", "one", recorder(1))
     page.figure_from(page.fig_dir / "f2.png", "two", recorder(2))
@@ -159,7 +163,7 @@ def test_figures_drawn_elsewhere_are_drawn_here_only_if_missing(tmp_path: Path):
     assert drawn == [1]
 
 
-def test_shared_dig_files_are_written_once(tmp_path: Path):
+def test_shared_dig_files_are_written_once(tmp_path: Path, monkeypatch):
     # dig_outputs from both ends of one claim list (the report's child and this process): each
     # file is written by the process that claims it first, once, whole
     from types import SimpleNamespace
@@ -177,16 +181,12 @@ def test_shared_dig_files_are_written_once(tmp_path: Path):
 
     fake = [(f"f{k}.png", job(f"f{k}.png"), "", 1.0) for k in range(3)]
     cycle = SimpleNamespace(to_csv=job("dig_cycle.csv"))
-    orig = R.dig_figures
-    R.dig_figures = lambda *a: fake
-    try:
-        claims = Claims()
-        assert claims.take("figures-f2.png")  # the child has started f2
-        mine = R.dig_outputs(None, None, None, cycle, tmp_path, claims=claims, reverse=True)
-        again = R.dig_outputs(None, None, None, cycle, tmp_path, claims=claims)
-        claims.remove()
-    finally:
-        R.dig_figures = orig
+    monkeypatch.setattr(R, "dig_figures", lambda *a: fake)
+    claims = Claims()
+    assert claims.take("figures-f2.png")  # the child has started f2
+    mine = R.dig_outputs(None, None, None, cycle, tmp_path, claims=claims, reverse=True)
+    again = R.dig_outputs(None, None, None, cycle, tmp_path, claims=claims)
+    claims.remove()
     assert calls == ["f1.png", "f0.png", "dig_cycle.csv"]  # from the end, f2 left to the child
     assert [p.name for p in mine] == calls and again == []
     assert sorted(p.name for p in tmp_path.rglob("*") if p.is_file()) == [
@@ -200,13 +200,7 @@ def test_no_fork_after_all_draws_each_figure_once_here(tmp_path: Path, monkeypat
     import dipperdyn.background as bg
 
     drawn = []
-
-    def recorder(k):
-        def draw(path):
-            drawn.append(k)
-            _line(k)(path)
-        return draw
-
+    recorder = _recording(drawn)
     monkeypatch.setattr(bg, "fork_call", lambda fn, declines=(): None)
     page = Page(tmp_path)
     for k in (1, 2, 3):
